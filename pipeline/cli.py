@@ -1,0 +1,111 @@
+"""The `wtl` command."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+from pathlib import Path
+
+from pipeline.config import DEFAULT_PRESET, ConfigError, load_config
+
+DEFAULT_CONFIG = "stages.yaml"
+DEFAULT_OUT = "outputs"
+
+
+def _pipeline_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("-c", "--config", default=DEFAULT_CONFIG, help="the stages file")
+    parser.add_argument("--preset", default=DEFAULT_PRESET, help="params preset (smoke, paper...)")
+    parser.add_argument("--out", default=DEFAULT_OUT, type=Path, help="where outputs live")
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from pipeline.runner import run
+
+    config = load_config(args.config, args.preset)
+    run(config, args.out, args.stages or None, force=args.force, quiet=args.quiet)
+    for hook in _after_run_hooks():
+        hook(config, args.out)
+    return 0
+
+
+def _after_run_hooks():
+    # Stages that summarise results print them when a run ends (added with the evaluate stage).
+    return []
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    from pipeline.runner import status
+
+    config = load_config(args.config, args.preset)
+    for line in status(config, args.out):
+        print(line.line())
+    return 0
+
+
+def cmd_stages(args: argparse.Namespace) -> int:
+    config = load_config(args.config, args.preset)
+    for name, spec in config.stages.items():
+        deps = ", ".join(f"{role}={up}" for role, up in spec.deps.items()) or "-"
+        print(f"{name:<24} fn={spec.fn:<20} deps: {deps:<40} output: {spec.output}")
+        if spec.description:
+            print(f"{'':<24} {spec.description}")
+    return 0
+
+
+def cmd_gc(args: argparse.Namespace) -> int:
+    from pipeline.runner import garbage
+
+    base = load_config(args.config)
+    configs = [load_config(args.config, preset) for preset in base.presets]
+    found = garbage(configs, args.out)
+    for path in found:
+        print(("would remove " if args.dry_run else "removing ") + str(path))
+        if not args.dry_run:
+            shutil.rmtree(path)
+    if not found:
+        print("nothing to remove")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="wtl", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("run", help="run stages that are out of date (default: all)")
+    p.add_argument("stages", nargs="*", metavar="STAGE")
+    _pipeline_args(p)
+    p.add_argument("--force", action="store_true", help="re-run the named stages (and deps)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("status", help="up to date / stale (and why) / missing, per stage")
+    _pipeline_args(p)
+    p.set_defaults(func=cmd_status)
+
+    p = sub.add_parser("stages", help="the declared stages, their deps and outputs")
+    _pipeline_args(p)
+    p.set_defaults(func=cmd_stages)
+
+    p = sub.add_parser("gc", help="remove outputs that no declared preset points at")
+    _pipeline_args(p)
+    p.add_argument("--dry-run", action="store_true")
+    p.set_defaults(func=cmd_gc)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    os.environ.setdefault("HF_HUB_OFFLINE", "1")
+    os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ConfigError, KeyError, FileNotFoundError, ValueError) as err:
+        message = err.args[0] if isinstance(err, KeyError) and err.args else err
+        print(f"wtl: error: {message}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,233 @@
+"""Load and validate stages.yaml: the pipeline as data.
+
+    stages:
+      <stage name>:
+        fn: <registered stage function>
+        deps: {<input role>: <stage name>, ...}     # optional
+        params: {<param>: <value>, ...}             # optional, defaults from the function
+    presets:
+      <preset name>: {<stage name>: {<param>: <value>}}
+
+The base params are the ``default`` preset. Every error names the file and the key path, and
+nothing is run or written unless the whole file is valid.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from pipeline.registry import RegisteredStage, registered_stages
+
+DEFAULT_PRESET = "default"
+_STAGE_KEYS = {"fn", "deps", "params", "description"}
+
+
+class ConfigError(ValueError):
+    """stages.yaml is invalid; the message names the file and key."""
+
+
+@dataclass(frozen=True)
+class StageSpec:
+    name: str
+    fn: str
+    deps: dict[str, str]  # input role -> upstream stage name
+    params: dict[str, Any]  # resolved: function defaults < stages.yaml < preset
+    output: str
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class PipelineConfig:
+    path: Path
+    preset: str
+    stages: dict[str, StageSpec]  # in dependency order
+    presets: tuple[str, ...]
+
+    def upstream_closure(self, names: list[str]) -> list[str]:
+        """``names`` and everything they depend on, in dependency order."""
+        wanted: set[str] = set()
+        stack = list(names)
+        while stack:
+            name = stack.pop()
+            if name not in wanted:
+                wanted.add(name)
+                stack.extend(self.stages[name].deps.values())
+        return [name for name in self.stages if name in wanted]
+
+    def downstream_of(self, name: str) -> list[str]:
+        """The stages that depend on ``name``, directly or not, in dependency order."""
+        dirty = {name}
+        for other, spec in self.stages.items():
+            if dirty.intersection(spec.deps.values()):
+                dirty.add(other)
+        return [other for other in self.stages if other in dirty and other != name]
+
+
+def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfig:
+    path = Path(path)
+    where = str(path)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{where}: file not found") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{where}: not valid YAML: {err}") from None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{where}: expected a mapping with 'stages' (and 'presets')")
+    unknown = set(raw) - {"stages", "presets"}
+    if unknown:
+        raise ConfigError(f"{where}: unknown top-level key(s) {sorted(unknown)}")
+    raw_stages = raw.get("stages")
+    if not isinstance(raw_stages, dict) or not raw_stages:
+        raise ConfigError(f"{where}: 'stages' must be a non-empty mapping")
+    raw_presets = raw.get("presets") or {}
+    if not isinstance(raw_presets, dict):
+        raise ConfigError(f"{where}: 'presets' must be a mapping of preset name -> overrides")
+
+    registry = registered_stages()
+    declared: dict[str, tuple[RegisteredStage, dict[str, str], dict[str, Any], str]] = {}
+    for name, body in raw_stages.items():
+        key = f"{where}: stages.{name}"
+        if not isinstance(body, dict):
+            raise ConfigError(f"{key}: expected a mapping with 'fn'")
+        extra = set(body) - _STAGE_KEYS
+        if extra:
+            raise ConfigError(f"{key}: unknown key(s) {sorted(extra)}; allowed {sorted(_STAGE_KEYS)}")
+        fn = body.get("fn")
+        if fn not in registry:
+            raise ConfigError(
+                f"{key}.fn: unknown stage function {fn!r}; registered: {sorted(registry)}"
+            )
+        registered = registry[fn]
+        deps = body.get("deps") or {}
+        if not isinstance(deps, dict):
+            raise ConfigError(f"{key}.deps: expected a mapping of input role -> stage name")
+        if set(deps) != set(registered.inputs):
+            raise ConfigError(
+                f"{key}.deps: stage function {fn!r} takes inputs {sorted(registered.inputs)}, "
+                f"got {sorted(deps)}"
+            )
+        for role, upstream in deps.items():
+            if upstream not in raw_stages:
+                raise ConfigError(f"{key}.deps.{role}: no stage named {upstream!r}")
+        params = body.get("params") or {}
+        if not isinstance(params, dict):
+            raise ConfigError(f"{key}.params: expected a mapping")
+        _check_params(registered, params, f"{key}.params")
+        declared[name] = (registered, dict(deps), dict(params), str(body.get("description", "")))
+
+    presets = {DEFAULT_PRESET: {}, **raw_presets}
+    for preset_name, overrides in presets.items():
+        key = f"{where}: presets.{preset_name}"
+        if overrides is None:
+            continue
+        if not isinstance(overrides, dict):
+            raise ConfigError(f"{key}: expected a mapping of stage name -> params")
+        for stage_name, values in overrides.items():
+            if stage_name not in declared:
+                raise ConfigError(f"{key}.{stage_name}: no stage named {stage_name!r}")
+            if not isinstance(values, dict):
+                raise ConfigError(f"{key}.{stage_name}: expected a mapping of params")
+            _check_params(declared[stage_name][0], values, f"{key}.{stage_name}")
+    if preset not in presets:
+        raise ConfigError(f"{where}: unknown preset {preset!r}; declared: {sorted(presets)}")
+
+    order = _topological_order({name: d[1] for name, d in declared.items()}, where)
+    overrides = presets[preset] or {}
+    stages = {}
+    for name in order:
+        registered, deps, params, description = declared[name]
+        resolved = {**_defaults(registered), **params, **(overrides.get(name) or {})}
+        missing = [p for p, v in resolved.items() if v is dataclasses.MISSING]
+        if missing:
+            raise ConfigError(f"{where}: stages.{name}.params: missing required {missing}")
+        stages[name] = StageSpec(
+            name, registered.name, deps, resolved, registered.output, description
+        )
+    return PipelineConfig(path, preset, stages, tuple(presets))
+
+
+def _defaults(registered: RegisteredStage) -> dict[str, Any]:
+    out = {}
+    for name, field in registered.param_fields().items():
+        if field.default is not dataclasses.MISSING:
+            out[name] = field.default
+        elif field.default_factory is not dataclasses.MISSING:
+            out[name] = field.default_factory()
+        else:
+            out[name] = dataclasses.MISSING
+    return out
+
+
+def _check_params(registered: RegisteredStage, values: dict[str, Any], key: str) -> None:
+    hints = typing.get_type_hints(registered.params_type)
+    fields = registered.param_fields()
+    for param, value in values.items():
+        if param not in fields:
+            raise ConfigError(
+                f"{key}.{param}: unknown param of stage function {registered.name!r}; "
+                f"known: {sorted(fields)}"
+            )
+        expected = hints[param]
+        if not _matches(value, expected):
+            raise ConfigError(
+                f"{key}.{param}: expected {_type_name(expected)}, got {value!r} "
+                f"({type(value).__name__})"
+            )
+
+
+def _matches(value: Any, expected: Any) -> bool:
+    origin = typing.get_origin(expected)
+    args = typing.get_args(expected)
+    if expected is Any:
+        return True
+    if origin in (typing.Union, types.UnionType):
+        return any(_matches(value, arg) for arg in args)
+    if expected is type(None):
+        return value is None
+    if origin in (list, tuple):
+        if not isinstance(value, list | tuple):
+            return False
+        item_type = args[0] if args else Any
+        return all(_matches(item, item_type) for item in value)
+    if origin is dict:
+        return isinstance(value, dict) and all(_matches(v, args[1]) for v in value.values())
+    if origin is typing.Literal:
+        return value in args
+    if expected is float:
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    if expected is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, expected)
+
+
+def _type_name(expected: Any) -> str:
+    return getattr(expected, "__name__", None) or str(expected).replace("typing.", "")
+
+
+def _topological_order(deps: dict[str, dict[str, str]], where: str) -> list[str]:
+    order: list[str] = []
+    state: dict[str, str] = {}
+
+    def visit(name: str, path: list[str]) -> None:
+        if state.get(name) == "done":
+            return
+        if state.get(name) == "visiting":
+            cycle = path[path.index(name) :] + [name]
+            raise ConfigError(f"{where}: stages: dependency cycle {' -> '.join(cycle)}")
+        state[name] = "visiting"
+        for upstream in deps[name].values():
+            visit(upstream, path + [name])
+        state[name] = "done"
+        order.append(name)
+
+    for name in deps:
+        visit(name, [])
+    return order

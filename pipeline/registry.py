@@ -1,0 +1,67 @@
+"""The stage registry: names in stages.yaml -> plain Python functions.
+
+A stage is a function ``fn(params, ctx) -> None`` that writes its one output under
+``ctx.output``. It is registered with the dataclass that types its params and the kind of
+output it materialises. The runner looks stages up here and knows nothing else about them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal
+
+OutputKind = Literal["dataset", "checkpoint", "results"]
+
+# Modules that define stages. Importing them fills the registry.
+STAGE_MODULES = ("pipeline.stages",)
+
+
+@dataclass(frozen=True)
+class RegisteredStage:
+    name: str
+    fn: Callable[..., None]
+    params_type: type
+    output: OutputKind
+    inputs: tuple[str, ...]  # the input roles stages.yaml must bind in ``deps``
+
+    @property
+    def module(self) -> str:
+        return self.fn.__module__
+
+    def param_fields(self) -> dict[str, dataclasses.Field]:
+        return {f.name: f for f in dataclasses.fields(self.params_type)}
+
+
+_REGISTRY: dict[str, RegisteredStage] = {}
+
+
+def stage(
+    name: str, *, params: type, output: OutputKind, inputs: tuple[str, ...] = ()
+) -> Callable:
+    """Register ``fn`` as the stage function called ``name`` in stages.yaml."""
+    if not dataclasses.is_dataclass(params):
+        raise TypeError(f"stage {name!r}: params must be a dataclass, got {params!r}")
+
+    def register(fn: Callable[..., None]) -> Callable[..., None]:
+        if name in _REGISTRY and _REGISTRY[name].fn is not fn:
+            raise ValueError(f"stage function {name!r} registered twice")
+        _REGISTRY[name] = RegisteredStage(name, fn, params, output, tuple(inputs))
+        return fn
+
+    return register
+
+
+def registered_stages() -> dict[str, RegisteredStage]:
+    for module in STAGE_MODULES:
+        importlib.import_module(module)
+    return dict(_REGISTRY)
+
+
+def get_stage(name: str) -> RegisteredStage:
+    stages = registered_stages()
+    if name not in stages:
+        raise KeyError(name)
+    return stages[name]

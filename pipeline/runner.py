@@ -1,0 +1,252 @@
+"""The generic stage runner: versions, staleness, atomic materialisation.
+
+It knows stages only as registered functions with params, inputs and one output; nothing here
+is about robots. A stage's version is a fingerprint of its function, params, the versions of
+its inputs and its code version, so the same inputs always give the same version.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import sys
+import time
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from tqdm.auto import tqdm
+
+from pipeline.code_version import code_version
+from pipeline.config import PipelineConfig
+from pipeline.lineage import (
+    abandoned_temp_dirs,
+    complete_versions,
+    is_complete,
+    read_lineage,
+    temp_dir,
+    version_dir,
+    write_lineage,
+)
+from pipeline.registry import get_stage
+
+
+@dataclass
+class StageContext:
+    """What a stage function gets besides its params: where to read and where to write."""
+
+    stage: str
+    version: str
+    output: Path  # a temporary dir; moved into place only after the function returns
+    inputs: dict[str, Path]  # input role -> finished upstream output
+    input_versions: dict[str, str]
+    lineage: dict[str, Any]
+    quiet: bool = False
+    _bars: list = field(default_factory=list)
+
+    def progress(self, total: int, desc: str | None = None, unit: str = "it") -> tqdm:
+        bar = tqdm(
+            total=total,
+            desc=f"{self.stage}" + (f" {desc}" if desc else ""),
+            unit=unit,
+            disable=self.quiet,
+            leave=True,
+            dynamic_ncols=True,
+            file=sys.stderr,
+        )
+        self._bars.append(bar)
+        return bar
+
+
+@dataclass(frozen=True)
+class StageStatus:
+    stage: str
+    version: str
+    state: str  # "up to date" | "stale" | "missing"
+    reasons: tuple[str, ...] = ()
+    path: Path | None = None
+
+    def line(self) -> str:
+        why = f" ({'; '.join(self.reasons)})" if self.reasons else ""
+        return f"{self.stage:<24} {self.version}  {self.state}{why}"
+
+
+def fingerprint(data: Any) -> str:
+    blob = json.dumps(data, sort_keys=True, default=str).encode()
+    return hashlib.sha256(blob).hexdigest()[:12]
+
+
+def stage_versions(config: PipelineConfig) -> dict[str, dict[str, Any]]:
+    """For every stage: its version and what went into it, in dependency order."""
+    out: dict[str, dict[str, Any]] = {}
+    for name, spec in config.stages.items():
+        registered = get_stage(spec.fn)
+        inputs = {role: out[upstream]["version"] for role, upstream in spec.deps.items()}
+        facts = {
+            "fn": spec.fn,
+            "params": spec.params,
+            "inputs": inputs,
+            "code_version": code_version(registered.module),
+        }
+        out[name] = {**facts, "version": fingerprint(facts)}
+    return out
+
+
+def status(config: PipelineConfig, out: Path) -> list[StageStatus]:
+    versions = stage_versions(config)
+    result = []
+    for name, spec in config.stages.items():
+        facts = versions[name]
+        path = version_dir(out, name, facts["version"])
+        if is_complete(path):
+            result.append(StageStatus(name, facts["version"], "up to date", path=path))
+            continue
+        existing = complete_versions(out, name)
+        if not existing:
+            result.append(StageStatus(name, facts["version"], "missing"))
+            continue
+        _, previous = existing[0]
+        result.append(
+            StageStatus(name, facts["version"], "stale", _why_stale(spec.deps, facts, previous))
+        )
+    return result
+
+
+def _why_stale(deps: dict[str, str], facts: dict, previous: dict) -> tuple[str, ...]:
+    reasons = []
+    old_params = previous.get("params", {})
+    changed = sorted(
+        k for k in set(facts["params"]) | set(old_params)
+        if facts["params"].get(k) != old_params.get(k)
+    )
+    if changed:
+        reasons.append("params changed: " + ", ".join(changed))
+    if previous.get("code_version") != facts["code_version"]:
+        reasons.append("code changed")
+    old_inputs = {role: i.get("version") for role, i in previous.get("inputs", {}).items()}
+    for role, version in facts["inputs"].items():
+        if old_inputs.get(role) != version:
+            reasons.append(f"upstream {deps[role]} changed")
+    if previous.get("fn") != facts["fn"]:
+        reasons.append("stage function changed")
+    return tuple(reasons) or ("version changed",)
+
+
+def run(
+    config: PipelineConfig,
+    out: Path,
+    targets: list[str] | None = None,
+    force: bool = False,
+    quiet: bool = False,
+    log=print,
+) -> dict[str, Path]:
+    """Run ``targets`` (default: all) and whatever they need that is out of date.
+
+    Returns the output path of every stage in the closure.
+    """
+    out = Path(out)
+    unknown = [t for t in targets or [] if t not in config.stages]
+    if unknown:
+        raise KeyError(
+            f"{config.path}: no stage named {', '.join(map(repr, unknown))}; "
+            f"declared: {', '.join(config.stages)}"
+        )
+    names = config.upstream_closure(targets) if targets else list(config.stages)
+    forced = set(config.upstream_closure(targets) if targets else config.stages) if force else set()
+    for leftover in abandoned_temp_dirs(out):
+        shutil.rmtree(leftover, ignore_errors=True)
+
+    versions = stage_versions(config)
+    paths: dict[str, Path] = {}
+    for name in names:
+        spec = config.stages[name]
+        facts = versions[name]
+        final = version_dir(out, name, facts["version"])
+        paths[name] = final
+        if is_complete(final) and name not in forced:
+            log(f"[skip] {name} {facts['version']} up to date")
+            continue
+        log(f"[run]  {name} {facts['version']}")
+        _materialise(config, name, facts, final, paths, out, quiet, log)
+    return paths
+
+
+def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool, log) -> None:
+    spec = config.stages[name]
+    registered = get_stage(spec.fn)
+    tmp = temp_dir(out, name, facts["version"])
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.parent.mkdir(parents=True, exist_ok=True)
+    inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
+    lineage = {
+        "stage": name,
+        "fn": spec.fn,
+        "version": facts["version"],
+        "params": spec.params,
+        "inputs": {
+            role: {"stage": upstream, "version": facts["inputs"][role]}
+            for role, upstream in spec.deps.items()
+        },
+        "code_version": facts["code_version"],
+        "seed": spec.params.get("seed"),
+        "preset": config.preset,
+        "output": spec.output,
+    }
+    ctx = StageContext(name, facts["version"], tmp, inputs, facts["inputs"], lineage, quiet)
+    started = time.perf_counter()
+    try:
+        registered.fn(registered.params_type(**spec.params), ctx)
+        lineage["created_at"] = datetime.now(UTC).isoformat()
+        lineage["duration_s"] = round(time.perf_counter() - started, 3)
+        write_lineage(tmp, spec.output, lineage)
+        if final.exists():  # a forced re-run replaces the old output of the same version
+            shutil.rmtree(final)
+        tmp.rename(final)  # atomic on one filesystem: the output appears whole or not at all
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    finally:
+        for bar in ctx._bars:
+            bar.close()
+    log(f"[done] {name} {facts['version']} in {lineage['duration_s']:.1f}s -> {final}")
+
+
+def output_path(config: PipelineConfig, out: Path, stage: str) -> Path:
+    """The finished output of ``stage`` at the config's current version; error if absent."""
+    version = stage_versions(config)[stage]["version"]
+    path = version_dir(Path(out), stage, version)
+    if not is_complete(path):
+        raise FileNotFoundError(
+            f"stage {stage!r} version {version} is not materialised under {out}; "
+            f"run `wtl run {stage} --preset {config.preset}`"
+        )
+    return path
+
+
+def garbage(configs: list[PipelineConfig], out: Path) -> list[Path]:
+    """Outputs no preset of ``configs`` points at, plus abandoned temp dirs."""
+    keep = set()
+    for config in configs:
+        for name, facts in stage_versions(config).items():
+            keep.add(version_dir(out, name, facts["version"]))
+    found = list(abandoned_temp_dirs(out))
+    if out.is_dir():
+        for stage_root in sorted(p for p in out.iterdir() if p.is_dir()):
+            for child in sorted(stage_root.iterdir()):
+                if is_complete(child) and child not in keep:
+                    found.append(child)
+    return found
+
+
+__all__ = [
+    "StageContext",
+    "StageStatus",
+    "garbage",
+    "output_path",
+    "read_lineage",
+    "run",
+    "stage_versions",
+    "status",
+]
