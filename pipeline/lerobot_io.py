@@ -1,0 +1,286 @@
+"""Writing and reading our LeRobot v3.0 datasets.
+
+``StateDatasetWriter`` writes whole episodes of state-only data (no images) about 10x faster
+than ``LeRobotDataset.add_frame``/``save_episode``: the stock writer builds a
+``datasets.Dataset`` and maps ``embed_images`` over every row of every episode, which is most
+of its time when there are no images (see docs/datasets.md). We reuse LeRobot's own pieces
+for everything that defines the format -- ``LeRobotDatasetMetadata`` (info.json, tasks,
+episodes parquet), ``aggregate_stats``, the HF feature schema -- and only write the data
+parquet ourselves, in bulk, with the episode stats of ``pipeline.episode_stats``. A test writes the same frames both ways
+and checks that stock ``LeRobotDataset`` loads identical items and stats.
+
+Datasets with images go through the stock writer (``StockDatasetWriter``), where image
+encoding dominates anyway.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from pipeline.episode_stats import episode_stats
+
+DEFAULT_KEYS = ("timestamp", "frame_index", "episode_index", "index", "task_index")
+
+
+def _lerobot():
+    # Imported lazily: lerobot pulls in torch, which `wtl status` does not need.
+    from lerobot.datasets.compute_stats import aggregate_stats
+    from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
+    from lerobot.datasets.feature_utils import get_hf_features_from_features
+    from lerobot.datasets.io_utils import write_info, write_stats
+    from lerobot.datasets.utils import update_chunk_file_indices
+
+    return {
+        "aggregate_stats": aggregate_stats,
+        "Metadata": LeRobotDatasetMetadata,
+        "hf_features": get_hf_features_from_features,
+        "write_info": write_info,
+        "write_stats": write_stats,
+        "next_file": update_chunk_file_indices,
+    }
+
+
+def validate_episode(frames: dict[str, np.ndarray], features: dict[str, dict]) -> int:
+    """Check an episode's arrays against the feature spec; return its length."""
+    user_keys = [k for k in features if k not in DEFAULT_KEYS]
+    missing = [k for k in user_keys if k not in frames]
+    extra = [k for k in frames if k not in features]
+    if missing or extra:
+        raise ValueError(f"episode features mismatch: missing {missing}, unexpected {extra}")
+    lengths = {k: len(frames[k]) for k in user_keys}
+    if len(set(lengths.values())) != 1:
+        raise ValueError(f"episode features have different lengths: {lengths}")
+    length = next(iter(lengths.values()))
+    if length < 1:
+        raise ValueError("an episode needs at least one frame")
+    for key in user_keys:
+        spec, value = features[key], np.asarray(frames[key])
+        if spec["dtype"] in ("image", "video", "string"):
+            raise ValueError(f"{key}: dtype {spec['dtype']} needs StockDatasetWriter")
+        if value.dtype != np.dtype(spec["dtype"]):
+            raise ValueError(f"{key}: dtype {value.dtype}, feature says {spec['dtype']}")
+        shape = tuple(spec["shape"])
+        if value.shape[1:] != shape and not (shape == (1,) and value.ndim == 1):
+            raise ValueError(f"{key}: per-frame shape {value.shape[1:]}, feature says {shape}")
+    return length
+
+
+class StateDatasetWriter:
+    """Collect whole episodes, then write a LeRobot v3.0 dataset in one go at ``finalize``.
+
+    Usage::
+
+        writer = StateDatasetWriter(root, repo_id, fps, features)
+        writer.add_episode({"observation.state": obs, "action": act, ...}, task="...")
+        writer.finalize()
+    """
+
+    def __init__(
+        self,
+        root: Path,
+        repo_id: str,
+        fps: int,
+        features: dict[str, dict],
+        robot_type: str | None = None,
+    ):
+        lr = _lerobot()
+        self.root = Path(root)
+        # A large metadata buffer: the episodes parquet is written once at the end.
+        self.meta = lr["Metadata"].create(
+            repo_id=repo_id,
+            fps=fps,
+            features=features,
+            root=self.root,
+            robot_type=robot_type,
+            use_videos=False,
+            metadata_buffer_size=1_000_000,
+        )
+        self._episodes: list[tuple[dict[str, np.ndarray], str]] = []
+        self._finalized = False
+
+    @property
+    def features(self) -> dict[str, dict]:
+        return self.meta.features
+
+    @property
+    def num_episodes(self) -> int:
+        return len(self._episodes)
+
+    def add_episode(self, frames: dict[str, np.ndarray], task: str) -> None:
+        length = validate_episode(frames, self.features)
+        arrays = {}
+        for key, value in frames.items():
+            value = np.asarray(value)
+            if tuple(self.features[key]["shape"]) == (1,):
+                value = value.reshape(length)  # scalar columns, as the stock writer stores them
+            arrays[key] = value
+        self._episodes.append((arrays, task))
+
+    def finalize(self, splits: dict[str, str] | None = None) -> None:
+        if self._finalized:
+            return
+        if not self._episodes:
+            raise ValueError(f"{self.root}: no episodes to write")
+        lr = _lerobot()
+        meta = self.meta
+        tasks_in_order = list(dict.fromkeys(task for _, task in self._episodes))
+        meta.save_episode_tasks(tasks_in_order)  # same indices as first-appearance order
+        task_index = {task: i for i, task in enumerate(tasks_in_order)}
+
+        schema = lr["hf_features"](meta.features).arrow_schema
+        bytes_per_frame = sum(_feature_bytes(spec) for spec in meta.features.values())
+        frames_per_file = max(1, int(meta.data_files_size_in_mb * 1024**2 / bytes_per_frame))
+
+        chunk, file, start_of_file = 0, 0, 0
+        pending: list[pa.Table] = []  # the current data file's episodes, written in one go
+        all_stats = []
+        total = 0
+        for episode_index, (arrays, task) in enumerate(self._episodes):
+            length = len(next(iter(arrays.values())))
+            if pending and total - start_of_file + length > frames_per_file:
+                self._write_data_file(chunk, file, pending, schema)
+                pending = []
+                chunk, file = lr["next_file"](chunk, file, meta.chunks_size)
+                start_of_file = total
+            frame_index = np.arange(length, dtype=np.int64)
+            columns = {
+                **arrays,
+                # float64 like the stock writer's python floats (matters for the stats)
+                "timestamp": frame_index / meta.fps,
+                "frame_index": frame_index,
+                "episode_index": np.full(length, episode_index, dtype=np.int64),
+                "index": np.arange(total, total + length, dtype=np.int64),
+                "task_index": np.full(length, task_index[task], dtype=np.int64),
+            }
+            stats = episode_stats(columns, meta.features)
+            all_stats.append(stats)
+            pending.append(
+                pa.Table.from_arrays(
+                    [_arrow_column(columns[f.name], f.type) for f in schema], schema=schema
+                )
+            )
+            episode = {
+                "episode_index": episode_index,
+                "tasks": [task],
+                "length": length,
+                "data/chunk_index": chunk,
+                "data/file_index": file,
+                "dataset_from_index": total,
+                "dataset_to_index": total + length,
+            }
+            episode.update(_flatten({"stats": stats}))
+            meta._save_episode_metadata(episode)  # LeRobot's own episodes-table writer
+            total += length
+        self._write_data_file(chunk, file, pending, schema)
+        meta.info.total_episodes = len(self._episodes)
+        meta.info.total_frames = total
+        meta.info.total_tasks = len(meta.tasks)
+        meta.info.splits = splits or {"train": f"0:{len(self._episodes)}"}
+        meta.stats = lr["aggregate_stats"](all_stats)
+        lr["write_info"](meta.info, self.root)
+        lr["write_stats"](meta.stats, self.root)
+        meta.finalize()
+        self._finalized = True
+        self._episodes.clear()
+
+    def _write_data_file(self, chunk: int, file: int, tables: list[pa.Table], schema) -> None:
+        path = self.root / self.meta.data_path.format(chunk_index=chunk, file_index=file)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with pq.ParquetWriter(path, schema=schema, compression="snappy", use_dictionary=True) as w:
+            w.write_table(pa.concat_tables(tables))
+
+
+def _feature_bytes(spec: dict) -> int:
+    if spec["dtype"] in ("image", "video", "string"):
+        return 0
+    return int(np.dtype(spec["dtype"]).itemsize * np.prod(spec["shape"]))
+
+
+def _arrow_column(values: np.ndarray, arrow_type: pa.DataType) -> pa.Array:
+    if values.ndim == 1:
+        return pa.array(values, type=arrow_type)
+    leaf = arrow_type
+    while pa.types.is_fixed_size_list(leaf):
+        leaf = leaf.value_type
+    flat = pa.array(values.reshape(-1), type=leaf)
+    column = flat
+    for size in reversed(values.shape[1:]):
+        column = pa.FixedSizeListArray.from_arrays(column, size)
+    return column
+
+
+def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
+    out = {}
+    for key, value in d.items():
+        name = f"{prefix}/{key}" if prefix else key
+        if isinstance(value, dict):
+            out.update(_flatten(value, name))
+        else:
+            out[name] = value
+    return out
+
+
+class StockDatasetWriter:
+    """LeRobot's own writer, frame by frame (used for image datasets and as a reference)."""
+
+    def __init__(self, root: Path, repo_id: str, fps: int, features: dict, **kwargs):
+        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+        self.dataset = LeRobotDataset.create(
+            repo_id, fps=fps, features=features, root=root, use_videos=False, **kwargs
+        )
+
+    def add_episode(self, frames: dict[str, np.ndarray], task: str) -> None:
+        length = len(next(iter(frames.values())))
+        shapes = {k: tuple(self.dataset.features[k]["shape"]) for k in frames}
+        for t in range(length):
+            frame = {}
+            for key, values in frames.items():
+                value = np.asarray(values[t])
+                frame[key] = value.reshape(1) if shapes[key] == (1,) and value.ndim == 0 else value
+            frame["task"] = task
+            self.dataset.add_frame(frame)
+        self.dataset.save_episode()
+
+    def finalize(self) -> None:
+        self.dataset.finalize()
+
+
+def load_dataset(root: Path, repo_id: str | None = None):
+    """Stock ``LeRobotDataset`` for one of our dataset roots, offline."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    root = Path(root)
+    if not (root / "meta" / "info.json").is_file():
+        raise FileNotFoundError(f"{root}: not a LeRobot dataset (no meta/info.json)")
+    return LeRobotDataset(repo_id or f"wtl/{root.parent.name}", root=root)
+
+
+def read_columns(root: Path, keys: Sequence[str]) -> dict[str, np.ndarray]:
+    """Whole columns of a dataset as numpy arrays (fast path for training on state data)."""
+    root = Path(root)
+    files = sorted((root / "data").glob("chunk-*/file-*.parquet"))
+    if not files:
+        raise FileNotFoundError(f"{root}: no data parquet files")
+    table = pa.concat_tables(pq.read_table(f, columns=list(keys)) for f in files)
+    out = {}
+    for key in keys:
+        column = table.column(key).combine_chunks()
+        out[key] = _to_numpy(column)
+    return out
+
+
+def _to_numpy(column: pa.Array) -> np.ndarray:
+    shape = []
+    values = column
+    while pa.types.is_fixed_size_list(values.type):
+        shape.append(values.type.list_size)
+        values = values.flatten()
+    array = values.to_numpy(zero_copy_only=False)
+    return array.reshape(len(column), *shape) if shape else array

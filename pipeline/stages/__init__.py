@@ -1,0 +1,3 @@
+"""Stage functions. Importing this package registers them (see pipeline.registry)."""
+
+from pipeline.stages import reacher_demos  # noqa: F401
