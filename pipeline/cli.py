@@ -101,9 +101,8 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ConfigError, KeyError, FileNotFoundError, ValueError) as err:
-        message = err.args[0] if isinstance(err, KeyError) and err.args else err
-        print(f"wtl: error: {message}", file=sys.stderr)
+    except (ConfigError, FileNotFoundError) as err:
+        print(f"wtl: error: {err}", file=sys.stderr)
         return 2
 
 

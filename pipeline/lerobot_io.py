@@ -90,7 +90,7 @@ class StateDatasetWriter:
         robot_type: str | None = None,
     ):
         lr = _lerobot()
-        self.root = Path(root)
+        self.root = _fresh_root(root)
         # A large metadata buffer: the episodes parquet is written once at the end.
         self.meta = lr["Metadata"].create(
             repo_id=repo_id,
@@ -196,6 +196,14 @@ class StateDatasetWriter:
             w.write_table(pa.concat_tables(tables))
 
 
+def _fresh_root(root: Path) -> Path:
+    """LeRobot refuses to create into an existing dir; the runner hands us an empty one."""
+    root = Path(root)
+    if root.is_dir() and not any(root.iterdir()):
+        root.rmdir()
+    return root
+
+
 def _feature_bytes(spec: dict) -> int:
     if spec["dtype"] in ("image", "video", "string"):
         return 0
@@ -233,7 +241,7 @@ class StockDatasetWriter:
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
         self.dataset = LeRobotDataset.create(
-            repo_id, fps=fps, features=features, root=root, use_videos=False, **kwargs
+            repo_id, fps=fps, features=features, root=_fresh_root(root), use_videos=False, **kwargs
         )
 
     def add_episode(self, frames: dict[str, np.ndarray], task: str) -> None:

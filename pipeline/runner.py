@@ -20,7 +20,7 @@ from typing import Any
 from tqdm.auto import tqdm
 
 from pipeline.code_version import code_version
-from pipeline.config import PipelineConfig
+from pipeline.config import ConfigError, PipelineConfig
 from pipeline.lineage import (
     abandoned_temp_dirs,
     complete_versions,
@@ -149,7 +149,7 @@ def run(
     out = Path(out)
     unknown = [t for t in targets or [] if t not in config.stages]
     if unknown:
-        raise KeyError(
+        raise ConfigError(
             f"{config.path}: no stage named {', '.join(map(repr, unknown))}; "
             f"declared: {', '.join(config.stages)}"
         )
@@ -178,7 +178,7 @@ def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool
     registered = get_stage(spec.fn)
     tmp = temp_dir(out, name, facts["version"])
     shutil.rmtree(tmp, ignore_errors=True)
-    tmp.parent.mkdir(parents=True, exist_ok=True)
+    tmp.mkdir(parents=True)
     inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
     lineage = {
         "stage": name,

@@ -1,0 +1,23 @@
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
+os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")
+os.environ.setdefault("MUJOCO_GL", "egl")
+sys.path.insert(0, str(Path(__file__).parent))
+
+
+@pytest.fixture(scope="session")
+def smoke_demos(tmp_path_factory):
+    """The reacher demos stage at the smoke preset, run once per test session."""
+    from pipeline.config import load_config
+    from pipeline.runner import run
+
+    out = tmp_path_factory.mktemp("outputs")
+    config = load_config(ROOT / "stages.yaml", "smoke")
+    paths = run(config, out, ["reacher_demos"], quiet=True, log=lambda *_: None)
+    return config, out, paths["reacher_demos"]

@@ -1,0 +1,112 @@
+"""The fast state-dataset writer produces what LeRobot's own writer produces."""
+
+import numpy as np
+import pytest
+import torch
+
+from pipeline.episode_stats import episode_stats
+from pipeline.lerobot_io import StateDatasetWriter, StockDatasetWriter, load_dataset, read_columns
+
+FEATURES = {
+    "observation.state": {"dtype": "float32", "shape": (6,), "names": None},
+    "action": {"dtype": "float32", "shape": (2,), "names": None},
+    "next.reward": {"dtype": "float32", "shape": (1,), "names": None},
+    "next.done": {"dtype": "bool", "shape": (1,), "names": None},
+    "flags": {"dtype": "bool", "shape": (2,), "names": None},
+    "task_id": {"dtype": "int64", "shape": (1,), "names": None},
+}
+
+
+def _episodes(n=12, seed=0):
+    rng = np.random.default_rng(seed)
+    out = []
+    for e in range(n):
+        length = int(rng.integers(5, 30))
+        frames = {
+            "observation.state": rng.standard_normal((length, 6)).astype(np.float32),
+            "action": rng.uniform(-1, 1, (length, 2)).astype(np.float32),
+            "next.reward": rng.standard_normal((length, 1)).astype(np.float32),
+            "next.done": (np.arange(length) == length - 1)[:, None],
+            "flags": rng.random((length, 2)) < 0.5,
+            "task_id": np.full((length, 1), e // 3, dtype=np.int64),
+        }
+        out.append((frames, f"task {e // 3}"))
+    return out
+
+
+def _write(cls, root, episodes):
+    writer = cls(root, "test/ds", 20, FEATURES)
+    for frames, task in episodes:
+        writer.add_episode(frames, task)
+    writer.finalize()
+    return load_dataset(root, "test/ds")
+
+
+def test_fast_writer_matches_stock_writer_item_by_item(tmp_path):
+    episodes = _episodes()
+    fast = _write(StateDatasetWriter, tmp_path / "fast", episodes)
+    stock = _write(StockDatasetWriter, tmp_path / "stock", episodes)
+    assert len(fast) == len(stock) and fast.num_episodes == stock.num_episodes == 12
+    for i in range(len(stock)):
+        a, b = fast[i], stock[i]
+        assert a.keys() == b.keys()
+        for key in b:
+            if isinstance(b[key], torch.Tensor):
+                assert torch.equal(a[key], b[key]), (i, key)
+            else:
+                assert a[key] == b[key], (i, key)
+    for key, stats in stock.meta.stats.items():
+        for name, value in stats.items():
+            np.testing.assert_allclose(fast.meta.stats[key][name], value, rtol=1e-6, atol=1e-7)
+    assert fast.meta.tasks.equals(stock.meta.tasks)
+    fast_eps, stock_eps = fast.meta.episodes.to_pandas(), stock.meta.episodes.to_pandas()
+    assert list(fast_eps.columns) == list(stock_eps.columns)
+    for column in stock_eps.columns:
+        assert fast_eps[column].equals(stock_eps[column]), column
+
+
+def test_fast_dataset_iterates_in_a_dataloader(tmp_path):
+    dataset = _write(StateDatasetWriter, tmp_path / "fast", _episodes(4))
+    batch = next(iter(torch.utils.data.DataLoader(dataset, batch_size=8, shuffle=True)))
+    assert batch["observation.state"].shape == (8, 6) and batch["flags"].dtype == torch.bool
+
+
+def test_read_columns_gives_whole_arrays(tmp_path):
+    episodes = _episodes(3)
+    _write(StateDatasetWriter, tmp_path / "fast", episodes)
+    columns = read_columns(tmp_path / "fast", ["observation.state", "flags", "episode_index"])
+    expected = np.concatenate([f["observation.state"] for f, _ in episodes])
+    np.testing.assert_array_equal(columns["observation.state"], expected)
+    assert columns["flags"].shape == (len(expected), 2)
+
+
+def test_episode_stats_equal_lerobots_exactly():
+    from lerobot.datasets.compute_stats import compute_episode_stats
+
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        length = int(rng.integers(2, 60))
+        columns = {
+            "a": (rng.standard_normal((length, 4)) * rng.uniform(1e-3, 1e3)).astype(np.float32),
+            "const": np.full(length, 3.5, np.float32),
+            "ints": rng.integers(0, 5, length).astype(np.int64),
+            "bools": rng.random(length) < 0.3,
+            "f64": np.arange(length) / 20.0,
+        }
+        features = {k: {"dtype": str(v.dtype), "shape": v.shape[1:] or (1,)} for k, v in columns.items()}
+        ours, theirs = episode_stats(columns, features), compute_episode_stats(columns, features)
+        for key in theirs:
+            for name in theirs[key]:
+                assert ours[key][name].shape == theirs[key][name].shape
+                np.testing.assert_array_equal(ours[key][name], theirs[key][name])
+
+
+def test_bad_episode_is_rejected_with_the_key(tmp_path):
+    writer = StateDatasetWriter(tmp_path / "bad", "test/ds", 20, FEATURES)
+    frames, task = _episodes(1)[0]
+    wrong = {**frames, "action": frames["action"].astype(np.float64)}
+    with pytest.raises(ValueError, match="action: dtype float64"):
+        writer.add_episode(wrong, task)
+    missing = {k: v for k, v in frames.items() if k != "flags"}
+    with pytest.raises(ValueError, match="missing \\['flags'\\]"):
+        writer.add_episode(missing, task)

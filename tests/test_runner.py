@@ -1,0 +1,253 @@
+"""Runner semantics: skip, re-run on change, downstream invalidation, atomicity, bad config."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+import toy_stages  # noqa: F401  (registers toy_source, toy_double)
+
+from pipeline.cli import main
+from pipeline.config import ConfigError, load_config
+from pipeline.lineage import read_lineage
+from pipeline.runner import run, stage_versions, status
+
+PIPELINE = """
+stages:
+  source:
+    fn: toy_source
+    params: {n: 3}
+  double:
+    fn: toy_double
+    deps: {source: source}
+  other:
+    fn: toy_source
+    params: {n: 5}
+presets:
+  small:
+    source: {n: 2}
+"""
+
+
+def write(tmp_path: Path, text: str = PIPELINE) -> Path:
+    path = tmp_path / "stages.yaml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def quiet_run(config, out, targets=None, force=False):
+    log: list[str] = []
+    run(config, out, targets, force=force, quiet=True, log=log.append)
+    return [line.split()[0] + " " + line.split()[1] for line in log if not line.startswith("[done]")]
+
+
+def test_runs_in_dependency_order_then_skips(tmp_path):
+    config = load_config(write(tmp_path))
+    out = tmp_path / "out"
+    assert quiet_run(config, out) == ["[run] source", "[run] double", "[run] other"]
+    started = time.perf_counter()
+    assert quiet_run(config, out) == ["[skip] source", "[skip] double", "[skip] other"]
+    assert time.perf_counter() - started < 1.0
+    versions = stage_versions(config)
+    doubled = out / "double" / versions["double"]["version"] / "values.txt"
+    assert doubled.read_text().split() == ["0.0", "2.0", "4.0"]
+
+
+def test_param_change_reruns_stage_and_downstream_only(tmp_path):
+    out = tmp_path / "out"
+    quiet_run(load_config(write(tmp_path)), out)
+    changed = load_config(write(tmp_path, PIPELINE.replace("params: {n: 3}", "params: {n: 4}")))
+    lines = {s.stage: s for s in status(changed, out)}
+    assert lines["source"].state == "stale" and "params changed: n" in lines["source"].reasons
+    assert lines["double"].state == "stale"
+    assert "upstream source changed" in lines["double"].reasons
+    assert lines["other"].state == "up to date"
+    assert quiet_run(changed, out) == ["[run] source", "[run] double", "[skip] other"]
+
+
+def test_named_stage_runs_only_its_closure(tmp_path):
+    out = tmp_path / "out"
+    assert quiet_run(load_config(write(tmp_path)), out, ["double"]) == [
+        "[run] source",
+        "[run] double",
+    ]
+    with pytest.raises(ConfigError, match="no stage named 'nope'"):
+        quiet_run(load_config(write(tmp_path)), out, ["nope"])
+
+
+def test_preset_overrides_params_and_versions_differ(tmp_path):
+    base = load_config(write(tmp_path))
+    small = load_config(write(tmp_path), "small")
+    assert small.stages["source"].params["n"] == 2
+    assert base.stages["source"].params["n"] == 3
+    v_base, v_small = stage_versions(base), stage_versions(small)
+    assert v_base["source"]["version"] != v_small["source"]["version"]
+    assert v_base["double"]["version"] != v_small["double"]["version"]
+    assert v_base["other"]["version"] == v_small["other"]["version"]
+    assert stage_versions(load_config(write(tmp_path)))["source"] == v_base["source"]
+
+
+def test_lineage_records_params_inputs_code_and_time(tmp_path):
+    config = load_config(write(tmp_path))
+    out = tmp_path / "out"
+    quiet_run(config, out)
+    versions = stage_versions(config)
+    lineage = read_lineage(out / "double" / versions["double"]["version"])
+    assert lineage["stage"] == "double" and lineage["params"] == {"factor": 2}
+    assert lineage["inputs"]["source"] == {
+        "stage": "source",
+        "version": versions["source"]["version"],
+    }
+    assert lineage["code_version"] and lineage["created_at"] and "duration_s" in lineage
+
+
+def test_failing_stage_leaves_nothing(tmp_path):
+    config = load_config(write(tmp_path, PIPELINE.replace("{n: 3}", "{n: 3, fail: true}")))
+    out = tmp_path / "out"
+    with pytest.raises(RuntimeError, match="told to fail"):
+        quiet_run(config, out, ["source"])
+    assert list((out / "source").iterdir()) == []
+    assert status(config, out)[0].state == "missing"
+
+
+def test_killed_stage_is_not_taken_for_finished(tmp_path):
+    path = write(tmp_path, PIPELINE.replace("{n: 3}", "{n: 3, sleep_s: 30}"))
+    out = tmp_path / "out"
+    script = textwrap.dedent(f"""
+        import sys; sys.path.insert(0, {str(Path(__file__).parent)!r})
+        import toy_stages
+        from pipeline.config import load_config
+        from pipeline.runner import run
+        run(load_config({str(path)!r}), {str(out)!r}, ["source"], quiet=True)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script], cwd=tmp_path)
+    deadline = time.time() + 30
+    while not list(out.glob("source/.tmp-*/partial.txt")) and time.time() < deadline:
+        time.sleep(0.05)
+    assert list(out.glob("source/.tmp-*/partial.txt")), "stage never started"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    config = load_config(path)
+    assert [s.state for s in status(config, out)][0] == "missing"
+    # a later run cleans the abandoned temp dir and materialises the stage properly
+    fast = load_config(write(tmp_path))
+    quiet_run(fast, out, ["source"])
+    assert not list(out.glob("source/.tmp-*"))
+
+
+def test_force_reruns(tmp_path):
+    config = load_config(write(tmp_path))
+    out = tmp_path / "out"
+    quiet_run(config, out)
+    assert quiet_run(config, out, ["double"], force=True) == ["[run] source", "[run] double"]
+
+
+def test_code_change_makes_stage_stale(tmp_path, monkeypatch):
+    module = tmp_path / "toy_code_stage.py"
+    module.write_text(
+        textwrap.dedent("""
+        from dataclasses import dataclass
+        from pipeline.registry import stage
+
+        @dataclass
+        class P:
+            n: int = 1
+
+        @stage("toy_code_stage", params=P, output="checkpoint")
+        def toy_code_stage(params, ctx):
+            (ctx.output / "v.txt").write_text("one")
+        """)
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import toy_code_stage  # noqa: F401
+
+    path = write(tmp_path, "stages:\n  s:\n    fn: toy_code_stage\n")
+    out = tmp_path / "out"
+    quiet_run(load_config(path), out)
+    module.write_text(module.read_text().replace('"one"', '"two"'))
+    (line,) = status(load_config(path), out)
+    assert line.state == "stale" and line.reasons == ("code changed",)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("stages:\n  a:\n    fn: nope\n", "stages.a.fn: unknown stage function 'nope'"),
+        (
+            "stages:\n  a:\n    fn: toy_double\n    deps: {source: ghost}\n",
+            "stages.a.deps.source: no stage named 'ghost'",
+        ),
+        (
+            "stages:\n  a:\n    fn: toy_double\n    deps: {source: b}\n"
+            "  b:\n    fn: toy_double\n    deps: {source: a}\n",
+            "dependency cycle",
+        ),
+        (
+            "stages:\n  a:\n    fn: toy_source\n    params: {n: three}\n",
+            "stages.a.params.n: expected int, got 'three'",
+        ),
+        (
+            "stages:\n  a:\n    fn: toy_source\n    params: {n: true}\n",
+            "stages.a.params.n: expected int",
+        ),
+        (
+            "stages:\n  a:\n    fn: toy_source\n    params: {bogus: 1}\n",
+            "stages.a.params.bogus: unknown param",
+        ),
+        (
+            "stages:\n  a:\n    fn: toy_source\npresets:\n  p:\n    a: {bogus: 1}\n",
+            "presets.p.a.bogus: unknown param",
+        ),
+        (
+            "stages:\n  a:\n    fn: toy_source\npresets:\n  p:\n    b: {n: 1}\n",
+            "presets.p.b: no stage named 'b'",
+        ),
+        ("stages:\n  a:\n    fn: toy_double\n", "stages.a.deps: stage function 'toy_double' takes"),
+        ("stages:\n  a:\n    fn: toy_source\n    colour: red\n", "stages.a: unknown key"),
+        ("stages: [1, 2]\n", "'stages' must be a non-empty mapping"),
+        ("stages:\n  a: {fn: toy_source\n", "not valid YAML"),
+    ],
+)
+def test_bad_config_errors_name_file_and_key(tmp_path, text, message):
+    path = write(tmp_path, text)
+    with pytest.raises(ConfigError) as err:
+        load_config(path)
+    assert str(path) in str(err.value) and message in str(err.value)
+
+
+def test_cli_bad_config_writes_nothing(tmp_path, capsys):
+    path = write(tmp_path, "stages:\n  a:\n    fn: toy_source\n    params: {n: 1.5}\n")
+    out = tmp_path / "out"
+    assert main(["run", "-c", str(path), "--out", str(out), "--quiet"]) == 2
+    assert "stages.a.params.n: expected int" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_cli_unknown_preset(tmp_path, capsys):
+    path = write(tmp_path)
+    assert main(["status", "-c", str(path), "--preset", "huge", "--out", str(tmp_path)]) == 2
+    assert "unknown preset 'huge'" in capsys.readouterr().err
+
+
+def test_cli_status_and_stages_and_gc(tmp_path, capsys):
+    path = write(tmp_path)
+    out = tmp_path / "out"
+    assert main(["run", "-c", str(path), "--out", str(out), "--quiet", "source"]) == 0
+    capsys.readouterr()
+    assert main(["status", "-c", str(path), "--out", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert "up to date" in lines[0] and "missing" in lines[1]
+    assert main(["stages", "-c", str(path)]) == 0
+    assert "deps: source=source" in capsys.readouterr().out
+    # a version no preset points at any more is garbage; current ones are kept
+    old = load_config(path)
+    old_version = stage_versions(old)["source"]["version"]
+    path.write_text(PIPELINE.replace("{n: 3}", "{n: 7}"))
+    assert main(["run", "-c", str(path), "--out", str(out), "--quiet", "source"]) == 0
+    assert main(["gc", "-c", str(path), "--out", str(out)]) == 0
+    assert not (out / "source" / old_version).exists()
+    assert (out / "source" / stage_versions(load_config(path))["source"]["version"]).exists()

@@ -1,0 +1,39 @@
+"""Tiny stages for runner tests: they write text files, no robots involved."""
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.registry import stage
+
+
+@dataclass
+class SourceParams:
+    n: int = 3
+    scale: float = 1.0
+    label: str = "x"
+    seed: int = 0
+    fail: bool = False
+    sleep_s: float = 0.0
+
+
+@stage("toy_source", params=SourceParams, output="checkpoint")
+def toy_source(params: SourceParams, ctx) -> None:
+    (ctx.output / "values.txt").write_text(
+        "\n".join(str(i * params.scale) for i in range(params.n))
+    )
+    (ctx.output / "partial.txt").write_text("half written")
+    time.sleep(params.sleep_s)
+    if params.fail:
+        raise RuntimeError("toy_source was told to fail")
+
+
+@dataclass
+class DoubleParams:
+    factor: int = 2
+
+
+@stage("toy_double", params=DoubleParams, output="checkpoint", inputs=("source",))
+def toy_double(params: DoubleParams, ctx) -> None:
+    values = Path(ctx.inputs["source"], "values.txt").read_text().split()
+    (ctx.output / "values.txt").write_text("\n".join(str(float(v) * params.factor) for v in values))
