@@ -57,3 +57,9 @@ class ReacherExpert:
 
     def act_task(self, obs: np.ndarray, task: ReacherTask) -> np.ndarray:
         return self.act(obs, task.target, task.action_signs)
+
+    def batch_policy(self, tasks: list[ReacherTask]):
+        """``act(obs, step)`` for a batch of envs running ``tasks``, as rollouts take it."""
+        targets = np.array([t.target for t in tasks])
+        signs = np.stack([t.action_signs for t in tasks])
+        return lambda obs, _step: self.act(obs, targets, signs)

@@ -99,7 +99,9 @@ def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfi
             raise ConfigError(f"{key}: expected a mapping with 'fn'")
         extra = set(body) - _STAGE_KEYS
         if extra:
-            raise ConfigError(f"{key}: unknown key(s) {sorted(extra)}; allowed {sorted(_STAGE_KEYS)}")
+            raise ConfigError(
+                f"{key}: unknown key(s) {sorted(extra)}; allowed {sorted(_STAGE_KEYS)}"
+            )
         fn = body.get("fn")
         if fn not in registry:
             raise ConfigError(

@@ -6,8 +6,9 @@ than ``LeRobotDataset.add_frame``/``save_episode``: the stock writer builds a
 of its time when there are no images (see docs/datasets.md). We reuse LeRobot's own pieces
 for everything that defines the format -- ``LeRobotDatasetMetadata`` (info.json, tasks,
 episodes parquet), ``aggregate_stats``, the HF feature schema -- and only write the data
-parquet ourselves, in bulk, with the episode stats of ``pipeline.episode_stats``. A test writes the same frames both ways
-and checks that stock ``LeRobotDataset`` loads identical items and stats.
+parquet ourselves, in bulk, with the episode stats of ``pipeline.episode_stats``. A test
+writes the same frames both ways and checks that stock ``LeRobotDataset`` loads identical
+items and stats.
 
 Datasets with images go through the stock writer (``StockDatasetWriter``), where image
 encoding dominates anyway.

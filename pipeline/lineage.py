@@ -1,9 +1,9 @@
 """Where stage outputs live and how their lineage is recorded.
 
-    <out>/<stage>/<version>/                 a finished output (only ever created by a rename)
-    <out>/<stage>/.tmp-<version>-<pid>/      an output being written
-    ...<version>/meta/wtl_lineage.json       lineage of a dataset (a dir LeRobot leaves alone)
-    ...<version>/wtl_lineage.json            lineage of a checkpoint or a results folder
+<out>/<stage>/<version>/                 a finished output (only ever created by a rename)
+<out>/<stage>/.tmp-<version>-<pid>/      an output being written
+...<version>/meta/wtl_lineage.json       lineage of a dataset (a dir LeRobot leaves alone)
+...<version>/wtl_lineage.json            lineage of a checkpoint or a results folder
 """
 
 from __future__ import annotations

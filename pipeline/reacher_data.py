@@ -11,8 +11,18 @@ from pipeline.tasks import SPLITS, TaskRecord
 FPS = 50  # the env's control rate (frame_skip 2 x 0.01 s)
 ROBOT_TYPE = "wtl_reacher_2dof"
 STATE_NAMES = [
-    "cos_q0", "cos_q1", "sin_q0", "sin_q1", "target0_x", "target0_y", "target1_x", "target1_y",
-    "qvel0", "qvel1", "tip_x", "tip_y",
+    "cos_q0",
+    "cos_q1",
+    "sin_q0",
+    "sin_q1",
+    "target0_x",
+    "target0_y",
+    "target1_x",
+    "target1_y",
+    "qvel0",
+    "qvel1",
+    "tip_x",
+    "tip_y",
 ]
 
 

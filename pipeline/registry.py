@@ -38,9 +38,7 @@ class RegisteredStage:
 _REGISTRY: dict[str, RegisteredStage] = {}
 
 
-def stage(
-    name: str, *, params: type, output: OutputKind, inputs: tuple[str, ...] = ()
-) -> Callable:
+def stage(name: str, *, params: type, output: OutputKind, inputs: tuple[str, ...] = ()) -> Callable:
     """Register ``fn`` as the stage function called ``name`` in stages.yaml."""
     if not dataclasses.is_dataclass(params):
         raise TypeError(f"stage {name!r}: params must be a dataclass, got {params!r}")

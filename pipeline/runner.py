@@ -118,7 +118,8 @@ def _why_stale(deps: dict[str, str], facts: dict, previous: dict) -> tuple[str, 
     reasons = []
     old_params = previous.get("params", {})
     changed = sorted(
-        k for k in set(facts["params"]) | set(old_params)
+        k
+        for k in set(facts["params"]) | set(old_params)
         if facts["params"].get(k) != old_params.get(k)
     )
     if changed:
@@ -161,7 +162,6 @@ def run(
     versions = stage_versions(config)
     paths: dict[str, Path] = {}
     for name in names:
-        spec = config.stages[name]
         facts = versions[name]
         final = version_dir(out, name, facts["version"])
         paths[name] = final

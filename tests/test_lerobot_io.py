@@ -93,7 +93,9 @@ def test_episode_stats_equal_lerobots_exactly():
             "bools": rng.random(length) < 0.3,
             "f64": np.arange(length) / 20.0,
         }
-        features = {k: {"dtype": str(v.dtype), "shape": v.shape[1:] or (1,)} for k, v in columns.items()}
+        features = {
+            k: {"dtype": str(v.dtype), "shape": v.shape[1:] or (1,)} for k, v in columns.items()
+        }
         ours, theirs = episode_stats(columns, features), compute_episode_stats(columns, features)
         for key in theirs:
             for name in theirs[key]:

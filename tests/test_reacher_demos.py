@@ -46,7 +46,9 @@ def test_task_table_and_demos_are_expert_quality(smoke_demos):
     header, tasks = read_tasks(root)
     assert header["env_id"] == "wtl/Reacher-v0"
     assert all(len(t.episodes) == 2 for t in tasks)
-    columns = read_columns(root, ["task_id", "reversed", "next.reward", "next.success", "episode_index"])
+    columns = read_columns(
+        root, ["task_id", "reversed", "next.reward", "next.success", "episode_index"]
+    )
     for task in tasks[:5]:
         rows = columns["task_id"] == task.task_id
         assert set(columns["episode_index"][rows]) == set(task.episodes)
@@ -58,7 +60,10 @@ def test_task_table_and_demos_are_expert_quality(smoke_demos):
 def test_deterministic_given_the_seed(smoke_demos, tmp_path):
     config, _, root = smoke_demos
     again = run(
-        load_config(ROOT / "stages.yaml", "smoke"), tmp_path, ["reacher_demos"], quiet=True,
+        load_config(ROOT / "stages.yaml", "smoke"),
+        tmp_path,
+        ["reacher_demos"],
+        quiet=True,
         log=lambda *_: None,
     )["reacher_demos"]
     assert again.name == root.name  # same params, code and inputs: same version

@@ -17,10 +17,9 @@ def test_check_env_passes():
 def test_registered_with_time_limit():
     e = gym.make("wtl/Reacher-v0")
     e.reset(seed=0)
-    for t in range(MAX_EPISODE_STEPS):
+    for step in range(1, MAX_EPISODE_STEPS + 1):
         *_, terminated, truncated, _ = e.step(e.action_space.sample())
-        assert not terminated
-    assert truncated and t == 49
+        assert not terminated and truncated == (step == MAX_EPISODE_STEPS)
 
 
 def test_reward_is_minus_distance_minus_action_squared():
@@ -98,7 +97,5 @@ def test_expert_beats_random_by_a_wide_margin():
 
 def test_expert_ignoring_reversal_fails():
     expert = ReacherExpert()
-    naive_return, naive_success = _mean_return(
-        lambda o, t: expert.act(o, t.target, np.ones(2))
-    )
+    naive_return, naive_success = _mean_return(lambda o, t: expert.act(o, t.target, np.ones(2)))
     assert naive_success < 0.5  # reversal matters: it is what a trial has to reveal

@@ -42,7 +42,7 @@ def write(tmp_path: Path, text: str = PIPELINE) -> Path:
 def quiet_run(config, out, targets=None, force=False):
     log: list[str] = []
     run(config, out, targets, force=force, quiet=True, log=log.append)
-    return [line.split()[0] + " " + line.split()[1] for line in log if not line.startswith("[done]")]
+    return [" ".join(line.split()[:2]) for line in log if not line.startswith("[done]")]
 
 
 def test_runs_in_dependency_order_then_skips(tmp_path):

@@ -30,7 +30,9 @@ class ReacherDemosParams:
 
 def sample_tasks(params: ReacherDemosParams) -> list[TaskRecord]:
     rng = np.random.default_rng(params.seed)
-    counts = dict(zip(SPLITS, (params.n_train_tasks, params.n_val_tasks, params.n_test_tasks)))
+    counts = dict(
+        zip(SPLITS, (params.n_train_tasks, params.n_val_tasks, params.n_test_tasks), strict=True)
+    )
     records = []
     for split in SPLITS:
         for _ in range(counts[split]):
@@ -63,11 +65,8 @@ def reacher_demos(params: ReacherDemosParams, ctx) -> None:
             ReacherTask.from_any(batch[0][0].facts)
         ] * pad
         seeds = [episode_seed(params.seed, t.task_id, k) for t, k in batch] + [0] * pad
-        targets = np.array([t.target for t in batch_tasks])
-        signs = np.stack([t.action_signs for t in batch_tasks])
         episodes = rollout(
-            envs, lambda obs, _t: expert.act(obs, targets, signs), batch_tasks, seeds,
-            MAX_EPISODE_STEPS,
+            envs, expert.batch_policy(batch_tasks), batch_tasks, seeds, MAX_EPISODE_STEPS
         )
         for (record, k), episode in zip(batch, episodes, strict=False):
             record.episodes.append(writer.num_episodes)

@@ -1,0 +1,71 @@
+"""State-dataset write throughput: our StateDatasetWriter vs LeRobot's add_frame/save_episode.
+
+Both write the same frames (reacher-shaped: 12-D state, 2-D action, reward, done, task
+facts) in one process, after imports are warm. Run: uv run python benchmarks/bench_writer.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.lerobot_io import StateDatasetWriter, StockDatasetWriter, load_dataset
+from pipeline.reacher_data import reacher_features
+
+
+def episodes(n: int, length: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    features = reacher_features()
+    out = []
+    for e in range(n):
+        frames = {}
+        for key, spec in features.items():
+            shape = (length, *spec["shape"])
+            if spec["dtype"] == "bool":
+                frames[key] = rng.random(shape) < 0.5
+            elif spec["dtype"] == "int64":
+                frames[key] = np.full(shape, e // 2, dtype=np.int64)
+            else:
+                frames[key] = rng.standard_normal(shape).astype(np.float32)
+        out.append((frames, f"task {e // 2}"))
+    return features, out
+
+
+def write(cls, root: Path, features, data) -> float:
+    started = time.perf_counter()
+    writer = cls(root, "bench/ds", 50, features)
+    for frames, task in data:
+        writer.add_episode(frames, task)
+    writer.finalize()
+    return time.perf_counter() - started
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--length", type=int, default=50)
+    args = parser.parse_args()
+    features, data = episodes(args.episodes, args.length)
+    frames = args.episodes * args.length
+    tmp = Path(tempfile.mkdtemp())
+    try:
+        write(StateDatasetWriter, tmp / "warmup", features, data[:4])  # imports, caches
+        write(StockDatasetWriter, tmp / "warmup_stock", features, data[:4])
+        fast = write(StateDatasetWriter, tmp / "fast", features, data)
+        stock = write(StockDatasetWriter, tmp / "stock", features, data)
+        assert len(load_dataset(tmp / "fast")) == len(load_dataset(tmp / "stock")) == frames
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    print(f"{args.episodes} episodes x {args.length} frames, {len(features)} features")
+    print(f"StateDatasetWriter : {frames / fast:10.0f} frames/s ({fast:.2f} s)")
+    print(f"LeRobot add_frame  : {frames / stock:10.0f} frames/s ({stock:.2f} s)")
+    print(f"speed-up           : {stock / fast:10.1f}x")
+
+
+if __name__ == "__main__":
+    main()
