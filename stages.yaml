@@ -1,6 +1,6 @@
 # The Watch-Try-Learn pipeline as data. `wtl stages` lists it, `wtl run` runs what is out of
-# date, `wtl status` says why. Params here are the default preset (the CPU main job); the
-# presets below override them.
+# date, `wtl status` says why. Params here are the default preset (the CPU main job, under
+# 10 minutes on 2 cores); the presets below override them.
 stages:
   reacher_demos:
     fn: reacher_demos
@@ -12,9 +12,72 @@ stages:
       demos_per_task: 2
       seed: 0
 
+  reacher_bc:
+    fn: train_policy
+    description: behaviour cloning, conditioned on nothing
+    deps: {demos: reacher_demos}
+    params: &train
+      policy: bc
+      steps: 3000
+      batch_tasks: 100
+      lr: 0.001
+      seeds: [0, 1, 2]
+      snapshots: 6
+
+  reacher_mil:
+    fn: train_policy
+    description: meta-imitation, conditioned on one demo (the demo's last state)
+    deps: {demos: reacher_demos}
+    params: {<<: *train, policy: mil}
+
+  reacher_wtl_trial:
+    fn: train_policy
+    description: WTL Phase I policy pi_I (Gaussian; its trials explore)
+    deps: {demos: reacher_demos}
+    params: {<<: *train, policy: wtl_trial}
+
+  reacher_trials:
+    fn: collect_trials
+    description: pi_I's trials on every meta-train task, one per task and pi_I seed
+    deps: {demos: reacher_demos, trial_policy: reacher_wtl_trial}
+    params:
+      trials_per_task: 1
+      seed: 0
+
+  reacher_wtl:
+    fn: train_retrial
+    description: WTL Phase II policy pi_II, conditioned on the demo, the trial and its rewards
+    deps: {demos: reacher_demos, trials: reacher_trials}
+    params: {<<: *train, policy: wtl}
+
+  reacher_eval:
+    fn: evaluate
+    description: meta-test protocol (Alg. 2) on held-out tasks; results and Figure 4
+    deps:
+      demos: reacher_demos
+      bc: reacher_bc
+      mil: reacher_mil
+      wtl_trial: reacher_wtl_trial
+      wtl: reacher_wtl
+    params:
+      split: meta_test
+      curve_tasks: 50
+      seed: 0
+
 presets:
   default: {}
   smoke:     # seconds; what the tests use
     reacher_demos: {n_train_tasks: 16, n_val_tasks: 4, n_test_tasks: 8, batch_envs: 8}
-  paper:     # the paper's scale (appendix B): 10,000 meta-train / 1,000 meta-test tasks
+    reacher_bc: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
+    reacher_mil: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
+    reacher_wtl_trial: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
+    reacher_trials: {batch_envs: 8}
+    reacher_wtl: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
+    reacher_eval: {curve_tasks: 4, batch_envs: 8}
+  paper:     # the paper's scale (appendix B, C.1): 10,000 / 1,000 tasks, 50k steps, batch 100
     reacher_demos: {n_train_tasks: 10000, n_val_tasks: 100, n_test_tasks: 1000, batch_envs: 128}
+    reacher_bc: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
+    reacher_mil: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
+    reacher_wtl_trial: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
+    reacher_wtl: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
+    reacher_eval: {curve_tasks: 50}

@@ -1,8 +1,14 @@
 """MuJoCo environments of Watch-Try-Learn, registered with gymnasium under ``wtl/``."""
 
-from gymnasium.envs.registration import register, registry
+import os
 
-from env.reacher import MAX_EPISODE_STEPS as _REACHER_STEPS
+# Offscreen rendering without a display (EGL; Mesa renders on the CPU). Set MUJOCO_GL=glfw
+# before importing to use a window instead.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from gymnasium.envs.registration import register, registry  # noqa: E402
+
+from env.reacher import MAX_EPISODE_STEPS as _REACHER_STEPS  # noqa: E402
 
 if "wtl/Reacher-v0" not in registry:
     register(

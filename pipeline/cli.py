@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import sys
@@ -25,14 +26,29 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     config = load_config(args.config, args.preset)
     run(config, args.out, args.stages or None, force=args.force, quiet=args.quiet)
-    for hook in _after_run_hooks():
-        hook(config, args.out)
+    from pipeline.results import collect_results, format_table
+
+    results = collect_results(config, args.out)
+    if results:
+        print("\n" + format_table(results))
     return 0
 
 
-def _after_run_hooks():
-    # Stages that summarise results print them when a run ends (added with the evaluate stage).
-    return []
+def cmd_results(args: argparse.Namespace) -> int:
+    from pipeline.results import collect_results, format_table
+
+    config = load_config(args.config, args.preset)
+    results = collect_results(config, args.out)
+    if not results:
+        raise FileNotFoundError(
+            f"no results under {args.out} for preset {args.preset!r}; "
+            f"run `wtl run --preset {args.preset}` first"
+        )
+    if args.json:
+        print(json.dumps({k: v for k, v in results.items() if k != "curves"}, indent=2))
+    else:
+        print(format_table(results))
+    return 0
 
 
 def cmd_status(args: argparse.Namespace) -> int:
@@ -88,6 +104,17 @@ def build_parser() -> argparse.ArgumentParser:
     _pipeline_args(p)
     p.set_defaults(func=cmd_stages)
 
+    p = sub.add_parser("results", help="the meta-test results table (or --json) from disk")
+    _pipeline_args(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_results)
+
+    sub.add_parser(
+        "eval",
+        help="evaluate saved policies on meta-test tasks (lerobot-eval style draccus flags: "
+        "--policy.path= --env.type= --eval.n_episodes= --output_dir=)",
+    )
+
     p = sub.add_parser("gc", help="remove outputs that no declared preset points at")
     _pipeline_args(p)
     p.add_argument("--dry-run", action="store_true")
@@ -98,11 +125,26 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "eval":  # draccus flags (--policy.path=...), as lerobot-eval takes
+        return _run_eval(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except (ConfigError, FileNotFoundError) as err:
         print(f"wtl: error: {err}", file=sys.stderr)
+        return 2
+
+
+def _run_eval(argv: list[str]) -> int:
+    from pipeline.eval_command import EvalInputError
+    from pipeline.eval_command import main as eval_main
+    from policies.factory import PolicyLoadError
+
+    try:
+        return eval_main(argv)
+    except (EvalInputError, PolicyLoadError, FileNotFoundError) as err:
+        print(f"wtl eval: error: {err}", file=sys.stderr)
         return 2
 
 

@@ -108,3 +108,32 @@ def make_vector_env(env_id: str, num_envs: int, **kwargs):
 def episode_seed(*keys: int) -> int:
     """A reset seed that depends only on ``keys`` (stage seed, task id, episode number...)."""
     return int(np.random.SeedSequence(list(keys)).generate_state(1)[0])
+
+
+def rollout_in_batches(
+    envs,
+    make_act: Callable[[np.ndarray], ActFn],
+    tasks: Sequence[Any],
+    seeds: Sequence[int],
+    max_steps: int,
+    on_batch: Callable[[int], None] | None = None,
+) -> list[Episode]:
+    """One episode per (task, seed), ``envs.num_envs`` at a time.
+
+    ``make_act(indices)`` gets the indices (into ``tasks``) of the episodes of one batch and
+    returns the batch's policy (padded slots, when the last batch is short, repeat the first
+    episode and are dropped).
+    """
+    n, width = len(tasks), envs.num_envs
+    episodes: list[Episode] = []
+    for start in range(0, n, width):
+        index = np.arange(start, min(start + width, n))
+        padded = np.concatenate([index, np.full(width - len(index), index[0])])
+        act = make_act(padded)
+        batch = rollout(
+            envs, act, [tasks[i] for i in padded], [seeds[i] for i in padded], max_steps
+        )
+        episodes.extend(batch[: len(index)])
+        if on_batch is not None:
+            on_batch(len(index))
+    return episodes

@@ -73,6 +73,10 @@ class StageStatus:
         return f"{self.stage:<24} {self.version}  {self.state}{why}"
 
 
+def _print(line: str) -> None:
+    print(line, flush=True)
+
+
 def fingerprint(data: Any) -> str:
     blob = json.dumps(data, sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:12]
@@ -141,7 +145,7 @@ def run(
     targets: list[str] | None = None,
     force: bool = False,
     quiet: bool = False,
-    log=print,
+    log=_print,
 ) -> dict[str, Path]:
     """Run ``targets`` (default: all) and whatever they need that is out of date.
 

@@ -1,3 +1,3 @@
 """Stage functions. Importing this package registers them (see pipeline.registry)."""
 
-from pipeline.stages import reacher_demos  # noqa: F401
+from pipeline.stages import collect_trials, evaluate, reacher_demos, train_policy  # noqa: F401

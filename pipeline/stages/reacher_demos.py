@@ -12,7 +12,7 @@ from env.reacher_expert import ReacherExpert
 from pipeline.lerobot_io import StateDatasetWriter
 from pipeline.reacher_data import FEATURE_DOCS, FPS, ROBOT_TYPE, episode_frames, reacher_features
 from pipeline.registry import stage
-from pipeline.rollout import episode_seed, make_vector_env, rollout
+from pipeline.rollout import episode_seed, make_vector_env, rollout_in_batches
 from pipeline.tasks import SPLITS, TaskRecord, split_ranges, write_tasks
 
 ENV_ID = "wtl/Reacher-v0"
@@ -57,22 +57,20 @@ def reacher_demos(params: ReacherDemosParams, ctx) -> None:
     expert = ReacherExpert()
     envs = make_vector_env(ENV_ID, min(params.batch_envs, len(jobs)))
     bar = ctx.progress(len(jobs), "demos", unit="ep")
+    tasks_of_jobs = [ReacherTask.from_any(t.facts) for t, _ in jobs]
+    episodes = rollout_in_batches(
+        envs,
+        lambda index: expert.batch_policy([tasks_of_jobs[i] for i in index]),
+        tasks_of_jobs,
+        [episode_seed(params.seed, t.task_id, k) for t, k in jobs],
+        MAX_EPISODE_STEPS,
+        on_batch=bar.update,
+    )
     successes = {split: [] for split in SPLITS}
-    for start in range(0, len(jobs), envs.num_envs):
-        batch = jobs[start : start + envs.num_envs]
-        pad = envs.num_envs - len(batch)
-        batch_tasks = [ReacherTask.from_any(t.facts) for t, _ in batch] + [
-            ReacherTask.from_any(batch[0][0].facts)
-        ] * pad
-        seeds = [episode_seed(params.seed, t.task_id, k) for t, k in batch] + [0] * pad
-        episodes = rollout(
-            envs, expert.batch_policy(batch_tasks), batch_tasks, seeds, MAX_EPISODE_STEPS
-        )
-        for (record, k), episode in zip(batch, episodes, strict=False):
-            record.episodes.append(writer.num_episodes)
-            writer.add_episode(episode_frames(episode, record, k), record.description)
-            successes[record.split].append(episode.success)
-        bar.update(len(batch))
+    for (record, k), episode in zip(jobs, episodes, strict=True):
+        record.episodes.append(writer.num_episodes)
+        writer.add_episode(episode_frames(episode, record, k), record.description)
+        successes[record.split].append(episode.success)
     envs.close()
     writer.finalize(splits=split_ranges(tasks))
     write_tasks(ctx.output, ENV_ID, tasks, kind="demonstrations")

@@ -1,0 +1,252 @@
+"""`wtl eval`: evaluate saved policies on meta-test tasks, lerobot-eval style.
+
+    wtl eval --policy.path=DIR [--policy.trial_path=DIR] --env.type=reacher \\
+        --eval.n_episodes=N --output_dir=DIR [--seed=S] [--eval.videos=K] [--demos.root=DIR]
+
+DIR is a policy checkpoint (config.json + model.safetensors) or a training stage's output
+(every ``seed_*/`` in it is evaluated). A WTL re-trial policy (``wtl_retrial``) needs its trial
+policy in ``--policy.trial_path``: each episode is then Algorithm 2 (demo, trial, re-trial).
+Demonstrations come from the scripted expert on fresh tasks, or from the meta-test split of a
+demos dataset (``--demos.root``). Writes ``eval_info.json`` in lerobot-eval's shape and, with
+``--eval.videos=K``, MP4s of the first K tasks. Runs the same code as the evaluate stage.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import draccus
+import numpy as np
+
+from pipeline.checkpoints import seed_paths
+from pipeline.meta_test import Demos, record_demos, run_meta_test
+from pipeline.rollout import make_vector_env
+from pipeline.suites import ENV_TYPES, get_suite
+from policies.factory import PolicyLoadError, checkpoint_type, load_policy
+
+METHOD_OF_TYPE = {"wtl_bc": "bc", "wtl_mil": "mil", "wtl_trial": "wtl_trial", "wtl_retrial": "wtl"}
+
+
+@dataclass
+class PolicyArgs:
+    path: str | None = None
+    trial_path: str | None = None  # the WTL trial policy, for a re-trial policy
+
+
+@dataclass
+class EnvArgs:
+    type: str = "reacher"
+
+
+@dataclass
+class EvalArgs:
+    n_episodes: int = 50  # meta-test tasks (one final episode per task and seed)
+    batch_size: int = 0  # envs stepped together (0: all episodes, at most 500)
+    videos: int = 0  # record MP4s of the first K tasks
+
+
+@dataclass
+class DemosArgs:
+    root: str | None = None  # a demos dataset whose meta-test demos to use
+
+
+@dataclass
+class EvalCommandConfig:
+    policy: PolicyArgs = field(default_factory=PolicyArgs)
+    env: EnvArgs = field(default_factory=EnvArgs)
+    eval: EvalArgs = field(default_factory=EvalArgs)
+    demos: DemosArgs = field(default_factory=DemosArgs)
+    output_dir: str = "outputs/eval"
+    seed: int = 1000
+    device: str = "cpu"
+
+
+class EvalInputError(ValueError):
+    pass
+
+
+def _policy_dirs(path: str | None, flag: str) -> dict[int, Path]:
+    if not path:
+        raise EvalInputError(f"{flag} is required")
+    try:
+        return seed_paths(Path(path))
+    except (PolicyLoadError, FileNotFoundError, NotADirectoryError) as err:
+        raise EvalInputError(f"{flag}={path}: {err}") from None
+
+
+def load_eval_policies(cfg: EvalCommandConfig) -> tuple[str, dict[int, dict]]:
+    """(method, {seed: {method: policy}}) with every check a user needs."""
+    main = _policy_dirs(cfg.policy.path, "--policy.path")
+    kinds = {checkpoint_type(p) for p in main.values()}
+    if len(kinds) != 1:
+        raise EvalInputError(f"--policy.path={cfg.policy.path}: mixed policy types {kinds}")
+    policy_type = kinds.pop()
+    if policy_type not in METHOD_OF_TYPE:
+        raise EvalInputError(
+            f"--policy.path={cfg.policy.path}: a {policy_type!r} checkpoint; `wtl eval` "
+            f"evaluates {sorted(METHOD_OF_TYPE)}"
+        )
+    method = METHOD_OF_TYPE[policy_type]
+    per_seed = {s: {method: load_policy(p, policy_type, cfg.device)} for s, p in main.items()}
+    if method == "wtl":
+        trial = _policy_dirs(cfg.policy.trial_path, "--policy.trial_path (the WTL trial policy)")
+        for seed in per_seed:
+            path = trial.get(seed, trial[min(trial)])
+            try:
+                per_seed[seed]["wtl_trial"] = load_policy(path, "wtl_trial", cfg.device)
+            except PolicyLoadError as err:
+                raise EvalInputError(f"--policy.trial_path: {err}") from None
+    elif cfg.policy.trial_path:
+        raise EvalInputError(
+            f"--policy.trial_path is only for a WTL re-trial policy; --policy.path is {method}"
+        )
+    return method, per_seed
+
+
+def _check_features(policies: dict[int, dict], demos: Demos, where: str) -> None:
+    state_dim, action_dim = demos.states.shape[-1], None
+    for seed, by_method in policies.items():
+        for method, policy in by_method.items():
+            if policy.config.state_dim != state_dim:
+                raise EvalInputError(
+                    f"{where}: observation.state has {state_dim} dims but the {method} policy "
+                    f"(seed {seed}) takes {policy.config.state_dim}"
+                )
+    del action_dim
+
+
+def make_demos(cfg: EvalCommandConfig, suite, envs) -> Demos:
+    n = cfg.eval.n_episodes
+    if cfg.demos.root:
+        from pipeline.episode_bank import load_episode_bank
+        from pipeline.stages.evaluate import meta_test_demos
+
+        bank = load_episode_bank(Path(cfg.demos.root), extra=("task_id",))
+        if bank.header.get("env_id") != suite.env_id:
+            raise EvalInputError(
+                f"--demos.root={cfg.demos.root}: a dataset of {bank.header.get('env_id')}, "
+                f"not of --env.type={cfg.env.type} ({suite.env_id})"
+            )
+        return meta_test_demos(bank, "meta_test", n)
+    rng = np.random.default_rng(cfg.seed)
+    facts = [suite.sample_task(rng) for _ in range(n)]
+    return record_demos(suite, envs, facts, np.arange(n), cfg.seed)
+
+
+def evaluate_policies(cfg: EvalCommandConfig) -> dict:
+    if cfg.env.type not in ENV_TYPES and cfg.env.type not in ENV_TYPES.values():
+        raise EvalInputError(f"--env.type={cfg.env.type}: unknown; known: {sorted(ENV_TYPES)}")
+    if cfg.eval.n_episodes < 1:
+        raise EvalInputError("--eval.n_episodes must be at least 1")
+    suite = get_suite(cfg.env.type)
+    method, policies = load_eval_policies(cfg)
+    started = time.perf_counter()
+    width = cfg.eval.batch_size or min(cfg.eval.n_episodes, 500)
+    envs = make_vector_env(suite.env_id, width)
+    demos = make_demos(cfg, suite, envs)
+    _check_features(policies, demos, cfg.demos.root or f"--env.type={cfg.env.type}")
+    results = {
+        seed: run_meta_test(suite, envs, demos, by_method, cfg.seed, include_expert=False)
+        for seed, by_method in policies.items()
+    }
+    envs.close()
+    elapsed = time.perf_counter() - started
+    out = Path(cfg.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    videos = record_videos(cfg, suite, demos, policies, results, method, out)
+    info = eval_info(suite, demos, results, method, elapsed, videos)
+    if method == "wtl":
+        trial_info = eval_info(suite, demos, results, "wtl_trial", elapsed, {})
+        info["wtl"] = {"phase": "retrial", "trial_overall": trial_info["overall"]}
+    (out / "eval_info.json").write_text(json.dumps(info, indent=2) + "\n")
+    return info
+
+
+def eval_info(suite, demos: Demos, results: dict, method: str, elapsed: float, videos) -> dict:
+    """lerobot-eval's eval_info.json: per_task, per_group, overall."""
+    per_task, groups = [], {}
+    for i, task_id in enumerate(demos.task_ids):
+        episodes = [results[s].episodes[method][i] for s in results]
+        group = suite.group_of(demos.facts[i])
+        metrics = {
+            "sum_rewards": [e.ret for e in episodes],
+            "max_rewards": [float(e.rewards.max()) for e in episodes],
+            "successes": [bool(e.success) for e in episodes],
+            "video_paths": videos.get(i, []),
+        }
+        per_task.append({"task_group": group, "task_id": int(task_id), "metrics": metrics})
+        groups.setdefault(group, []).append(metrics)
+    per_group = {g: _aggregate(rows, elapsed) for g, rows in sorted(groups.items())}
+    overall = _aggregate([t["metrics"] for t in per_task], elapsed)
+    overall["eval_s"] = elapsed
+    overall["eval_ep_s"] = elapsed / max(overall["n_episodes"], 1)
+    return {
+        "per_task": per_task,
+        "per_group": per_group,
+        "overall": overall,
+        "method": method,
+        "n_seeds": len(results),
+    }
+
+
+def _aggregate(rows: list[dict], elapsed: float) -> dict:
+    sums = [v for r in rows for v in r["sum_rewards"]]
+    maxes = [v for r in rows for v in r["max_rewards"]]
+    successes = [v for r in rows for v in r["successes"]]
+    return {
+        "avg_sum_reward": float(np.mean(sums)),
+        "avg_max_reward": float(np.mean(maxes)),
+        "pc_success": 100.0 * float(np.mean(successes)),
+        "n_episodes": len(sums),
+        "video_paths": [p for r in rows for p in r["video_paths"]],
+    }
+
+
+def record_videos(cfg, suite, demos, policies, results, method, out: Path) -> dict[int, list]:
+    """Re-play the first K tasks' final episodes (first seed) in a rendering env."""
+    if cfg.eval.videos <= 0:
+        return {}
+    import gymnasium as gym
+    from lerobot.utils.io_utils import write_video
+
+    from pipeline.meta_test import _pad, policy_act_fn
+    from pipeline.rollout import episode_seed
+
+    seed = min(policies)
+    env = gym.make(suite.env_id, render_mode="rgb_array")
+    video_dir = out / "videos"
+    video_dir.mkdir(exist_ok=True)
+    trials = _pad(results[seed].episodes["wtl_trial"]) if method == "wtl" else None
+    paths: dict[int, list] = {}
+    for i in range(min(cfg.eval.videos, len(demos))):
+        act = policy_act_fn(policies[seed][method], demos, np.array([i]), trials, sample=False)
+        task = suite.task_from_facts(demos.facts[i])
+        obs, _ = env.reset(
+            seed=episode_seed(cfg.seed, int(demos.task_ids[i]), 1), options={"task": task}
+        )
+        frames = [env.render()]
+        for t in range(suite.max_steps):
+            obs, _, terminated, truncated, _ = env.step(act(obs[None], t)[0])
+            frames.append(env.render())
+            if terminated or truncated:
+                break
+        path = video_dir / f"task_{int(demos.task_ids[i]):05d}_{method}.mp4"
+        write_video(path, frames, suite.fps)
+        paths[i] = [str(path)]
+    env.close()
+    return paths
+
+
+def main(argv: list[str]) -> int:
+    cfg = draccus.parse(config_class=EvalCommandConfig, args=argv)
+    info = evaluate_policies(cfg)
+    overall = info["overall"]
+    print(
+        f"{info['method']}: {overall['n_episodes']} episodes, avg_sum_reward "
+        f"{overall['avg_sum_reward']:.3f}, pc_success {overall['pc_success']:.1f}% "
+        f"-> {Path(cfg.output_dir) / 'eval_info.json'}"
+    )
+    return 0

@@ -1,0 +1,43 @@
+"""Result plots (matplotlib, headless)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+LABELS = {
+    "bc": "BC",
+    "mil": "MIL",
+    "wtl_trial": "WTL trial (Phase I)",
+    "wtl": "WTL (Phase II)",
+    "expert": "expert",
+}
+
+
+def learning_curve_plot(curve: dict, final: dict, metric: str, path: Path, title: str) -> Path:
+    """Like the paper's Figure 4: meta-test metric vs training steps, shaded 95% intervals."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=120)
+    for method, points in curve.items():
+        if not points:
+            continue
+        steps = [int(s) for s in points]
+        mean = [points[s]["mean"] for s in points]
+        lo = [points[s]["ci95"][0] for s in points]
+        hi = [points[s]["ci95"][1] for s in points]
+        (line,) = ax.plot(steps, mean, marker="o", ms=3, label=LABELS.get(method, method))
+        ax.fill_between(steps, lo, hi, color=line.get_color(), alpha=0.2)
+    if "expert" in final:
+        ax.axhline(final["expert"]["mean"], color="k", ls="--", lw=1, label="expert")
+    ax.set_xlabel("meta-training steps")
+    ax.set_ylabel(f"meta-test {metric.replace('_', ' ')}")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path

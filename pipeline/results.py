@@ -1,0 +1,58 @@
+"""Reading and printing the results files the evaluate stages write."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from pipeline.config import PipelineConfig
+from pipeline.lineage import is_complete, version_dir
+
+RESULTS_FILE = "wtl_results.json"
+ORDER = ("bc", "mil", "mil_maml", "wtl_trial", "wtl", "bc_sac", "expert")
+LABELS = {
+    "bc": "BC",
+    "mil": "MIL",
+    "mil_maml": "MIL (MAML)",
+    "wtl_trial": "WTL trial (Phase I)",
+    "wtl": "WTL (Phase II)",
+    "bc_sac": "BC + SAC",
+    "expert": "expert",
+}
+
+
+def collect_results(config: PipelineConfig, out: Path) -> dict:
+    """Merge the results files of every finished evaluate-type stage of ``config``."""
+    from pipeline.runner import stage_versions
+
+    merged: dict = {}
+    for name, facts in stage_versions(config).items():
+        path = version_dir(Path(out), name, facts["version"])
+        results = path / "meta" / RESULTS_FILE
+        if is_complete(path) and results.is_file():
+            for key, value in json.loads(results.read_text()).items():
+                if key == "curves":
+                    merged.setdefault("curves", {}).update(value)
+                else:
+                    merged[key] = value
+    return merged
+
+
+def format_table(results: dict) -> str:
+    lines = []
+    for suite, methods in results.items():
+        if suite == "curves":
+            continue
+        metric = next(iter(methods.values()))["metric"]
+        lines.append(f"{suite}: meta-test {metric} (mean, 95% CI over tasks x seeds)")
+        lines.append(f"  {'method':<22}{'mean':>10}  {'95% CI':<22}{'tasks':>6}{'seeds':>6}")
+        for method in sorted(methods, key=lambda m: ORDER.index(m) if m in ORDER else 99):
+            row = methods[method]
+            lo, hi = row["ci95"]
+            ci = f"[{lo:.3f}, {hi:.3f}]"
+            lines.append(
+                f"  {LABELS.get(method, method):<22}{row['mean']:>10.3f}  {ci:<22}"
+                f"{row['n_tasks']:>6}{row['n_seeds']:>6}"
+            )
+        lines.append("")
+    return "\n".join(lines).rstrip()

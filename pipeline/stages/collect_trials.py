@@ -1,0 +1,150 @@
+"""Phase I trials: the frozen trial policy pi_I tries every meta-train task (paper Alg. 1)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from data_cards import render_card
+from pipeline.checkpoints import load_seeds
+from pipeline.episode_bank import load_episode_bank
+from pipeline.lerobot_io import StateDatasetWriter
+from pipeline.meta_test import Demos, policy_act_fn
+from pipeline.registry import stage
+from pipeline.rollout import episode_seed, make_vector_env, rollout_in_batches
+from pipeline.suites import get_suite
+from pipeline.tasks import TaskRecord, split_ranges, write_tasks
+
+TRIAL_FEATURES = {
+    "cond_episode_index": {"dtype": "int64", "shape": (1,), "names": None},
+    "policy_seed": {"dtype": "int64", "shape": (1,), "names": None},
+    "trial_index": {"dtype": "int64", "shape": (1,), "names": None},
+    "episode_return": {"dtype": "float32", "shape": (1,), "names": None},
+}
+TRIAL_DOCS = {
+    "cond_episode_index": "episode of the demos dataset (see the card's lineage for its "
+    "version) the trial policy was conditioned on",
+    "policy_seed": "training seed of the trial policy that acted",
+    "trial_index": "l-th trial of this task by this policy seed",
+    "episode_return": "the whole episode's return (sum of next.reward)",
+}
+
+
+@dataclass
+class TrialsParams:
+    trials_per_task: int = 1  # L
+    splits: list[str] = field(default_factory=lambda: ["meta_train"])
+    batch_envs: int = 100
+    device: str = "cpu"
+    seed: int = 0
+
+
+def _column(value, n, dtype) -> np.ndarray:
+    return np.full((n, 1), value, dtype=dtype)
+
+
+@stage("collect_trials", params=TrialsParams, output="dataset", inputs=("demos", "trial_policy"))
+def collect_trials(params: TrialsParams, ctx) -> None:
+    demos = load_episode_bank(ctx.inputs["demos"], extra=("task_id",))
+    suite = get_suite(demos.header["env_id"])
+    policies = load_seeds(ctx.inputs["trial_policy"], "wtl_trial", params.device)
+    rng = np.random.default_rng(params.seed)
+    tasks = [t for t in demos.tasks if t.split in params.splits]
+    if not tasks:
+        raise ValueError(f"collect_trials.splits: no tasks in {params.splits}")
+    # conditioning demos: per (policy seed, task, trial), one of the task's demos at random
+    jobs = [
+        (s, t, l, int(rng.choice(t.episodes)))
+        for s in policies
+        for t in tasks
+        for l in range(params.trials_per_task)
+    ]
+    cond = np.array([j[3] for j in jobs])
+    conditioning = Demos(
+        [j[1].facts for j in jobs],
+        np.array([j[1].task_id for j in jobs]),
+        demos.states[cond],
+        demos.lengths[cond],
+        cond,
+    )
+    envs = make_vector_env(suite.env_id, min(params.batch_envs, len(jobs)))
+    bar = ctx.progress(len(jobs), "trials", unit="ep")
+    episodes = []
+    for policy_seed, policy in policies.items():
+        index = np.array([i for i, j in enumerate(jobs) if j[0] == policy_seed])
+        mine = conditioning.subset(index)
+        episodes += rollout_in_batches(
+            envs,
+            lambda batch, p=policy, d=mine: policy_act_fn(p, d, batch, sample=True),
+            [suite.task_from_facts(f) for f in mine.facts],
+            [
+                episode_seed(params.seed, policy_seed, j[1].task_id, j[2], 3)
+                for j in (jobs[i] for i in index)
+            ],
+            suite.max_steps,
+            on_batch=bar.update,
+        )
+    envs.close()
+
+    writer = StateDatasetWriter(
+        ctx.output, f"wtl/{ctx.stage}", suite.fps, suite.features(TRIAL_FEATURES), suite.robot_type
+    )
+    records = {t.task_id: TaskRecord(t.task_id, t.split, t.facts, t.description) for t in tasks}
+    for (policy_seed, task, trial, cond_episode), episode in zip(jobs, episodes, strict=True):
+        n = episode.length
+        records[task.task_id].episodes.append(writer.num_episodes)
+        writer.add_episode(
+            suite.episode_frames(
+                episode,
+                task,
+                trial,
+                cond_episode_index=_column(cond_episode, n, np.int64),
+                policy_seed=_column(policy_seed, n, np.int64),
+                trial_index=_column(trial, n, np.int64),
+                episode_return=_column(episode.ret, n, np.float32),
+            ),
+            task.description,
+        )
+    ordered = list(records.values())
+    writer.finalize(splits=split_ranges(ordered))
+    demos_input = ctx.lineage["inputs"]["demos"]
+    write_tasks(ctx.output, suite.env_id, ordered, kind="trials", conditioned_on=demos_input)
+    success = float(np.mean([e.success for e in episodes]))
+    split_success = {
+        s: float(
+            np.mean([e.success for j, e in zip(jobs, episodes, strict=True) if j[1].split == s])
+        )
+        for s in params.splits
+    }
+    returns = np.array([e.ret for e in episodes])
+    render_card(
+        ctx.output,
+        repo_id=f"wtl/{ctx.stage}",
+        title=f"Watch-Try-Learn Phase I trials ({suite.env_id})",
+        description=(
+            f"{params.trials_per_task} trial(s) per task by the frozen WTL trial policy pi_I, "
+            f"for each of its {len(policies)} training seed(s), on the {', '.join(params.splits)} "
+            "tasks, with the per-step rewards the task gives. Each trial is conditioned on one "
+            "demonstration of its task (feature `cond_episode_index`, an episode of the demos "
+            f"dataset `{demos_input['stage']}` version `{demos_input['version']}`), its "
+            "actions sampled from pi_I (posterior sampling), in a fresh layout of the task."
+        ),
+        lineage=ctx.lineage,
+        feature_docs={**suite.feature_docs, **TRIAL_DOCS},
+        splits=[
+            {
+                "name": s,
+                "episodes": sum(len(r.episodes) for r in ordered if r.split == s),
+                "tasks": sum(r.split == s for r in ordered),
+                "success": split_success[s],
+            }
+            for s in params.splits
+        ],
+        summary={
+            "trial policy seeds": sorted(policies),
+            "mean episode return": f"{returns.mean():.3f}",
+            "trial success rate": f"{success:.3f}",
+        },
+        tags=["trials"],
+    )

@@ -1,0 +1,164 @@
+"""Meta-training stages: BC, MIL and the WTL trial policy from demos; pi_II from trials too.
+
+The loop is the whole algorithm: sample a batch of tasks (pipeline.meta_batches), Adam step on
+the policy's loss, log. One checkpoint per training seed, in ``seed_<s>/`` (LeRobot's
+``save_pretrained``: config.json + model.safetensors), with snapshots for the learning curve.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from pipeline.episode_bank import load_episode_bank
+from pipeline.meta_batches import ImitationSampler, RetrialSampler
+from pipeline.registry import stage
+from policies.contextual.context import to_tensors
+from policies.factory import make_policy
+
+
+@dataclass
+class TrainParams:
+    policy: str = "mil"  # bc | mil | wtl_trial (train_policy); wtl (train_retrial)
+    steps: int = 2000
+    batch_tasks: int = 100
+    lr: float = 1e-3
+    seeds: list[int] = field(default_factory=lambda: [0])
+    snapshots: int = 5  # evenly spaced checkpoints for the learning curve (0: final only)
+    log_every: int = 50
+    device: str = "auto"  # auto: cuda when present, else cpu
+    policy_config: dict[str, Any] = field(default_factory=dict)  # e.g. {head: mdn}
+
+
+def resolve_device(name: str) -> str:
+    if name == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    return name
+
+
+def seed_dir(root: Path, seed: int) -> Path:
+    return Path(root) / f"seed_{seed}"
+
+
+def snapshot_steps(steps: int, snapshots: int) -> list[int]:
+    if snapshots <= 0:
+        return []
+    return sorted({max(1, round(steps * (i + 1) / snapshots)) for i in range(snapshots)})
+
+
+def _dataset_stats(root: Path) -> dict:
+    return json.loads((Path(root) / "meta" / "stats.json").read_text())
+
+
+def train(params: TrainParams, ctx, make_sampler, state_dim: int, action_dim: int, stats: dict):
+    device = resolve_device(params.device)
+    bar = ctx.progress(params.steps * len(params.seeds), f"{params.policy} train", unit="step")
+    summary = {"policy": params.policy, "device": device, "seeds": {}}
+    for seed in params.seeds:
+        torch.manual_seed(seed)
+        rng = np.random.default_rng(seed)
+        policy = make_policy(
+            params.policy,
+            state_dim,
+            action_dim,
+            stats,
+            device=device,
+            optimizer_lr=params.lr,
+            **params.policy_config,
+        )
+        sampler = make_sampler(policy.config, seed)
+        optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
+        out = seed_dir(ctx.output, seed)
+        out.mkdir(parents=True)
+        keep = set(snapshot_steps(params.steps, params.snapshots))
+        log_rows, started, window = [], time.perf_counter(), []
+        for step in range(1, params.steps + 1):
+            batch = to_tensors(
+                {
+                    k: v
+                    for k, v in sampler.sample(params.batch_tasks, rng).items()
+                    if not k.startswith("_")
+                },
+                device,
+            )
+            loss, _ = policy(batch)
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
+            optimizer.step()
+            window.append(float(loss.detach()))
+            if step % params.log_every == 0 or step == params.steps:
+                elapsed = time.perf_counter() - started
+                row = {
+                    "step": step,
+                    "loss": float(np.mean(window)),
+                    "elapsed_s": elapsed,
+                    "steps_per_s": step / elapsed,
+                }
+                log_rows.append(row)
+                bar.set_postfix(
+                    seed=seed, loss=f"{row['loss']:.4f}", steps_s=f"{row['steps_per_s']:.0f}"
+                )
+                window = []
+            if step in keep and step != params.steps:
+                policy.save_pretrained(out / "snapshots" / f"step_{step:07d}")
+            bar.update(1)
+        policy.save_pretrained(out)
+        if params.steps in keep:
+            policy.save_pretrained(out / "snapshots" / f"step_{params.steps:07d}")
+        with open(out / "train_log.csv", "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(log_rows[0]))
+            writer.writeheader()
+            writer.writerows(log_rows)
+        summary["seeds"][str(seed)] = {
+            "final_loss": log_rows[-1]["loss"],
+            "steps_per_s": log_rows[-1]["steps_per_s"],
+            "wall_s": log_rows[-1]["elapsed_s"],
+        }
+    (Path(ctx.output) / "training.json").write_text(json.dumps(summary, indent=2) + "\n")
+
+
+@stage("train_policy", params=TrainParams, output="checkpoint", inputs=("demos",))
+def train_policy(params: TrainParams, ctx) -> None:
+    if params.policy not in ("bc", "mil", "wtl_trial"):
+        raise ValueError(f"train_policy.policy: {params.policy!r} not one of bc, mil, wtl_trial")
+    bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",))
+    train(
+        params,
+        ctx,
+        lambda config, _seed: ImitationSampler(bank, config),
+        bank.states.shape[-1],
+        bank.actions.shape[-1],
+        _dataset_stats(ctx.inputs["demos"]),
+    )
+
+
+@stage("train_retrial", params=TrainParams, output="checkpoint", inputs=("demos", "trials"))
+def train_retrial(params: TrainParams, ctx) -> None:
+    if params.policy != "wtl":
+        raise ValueError(f"train_retrial.policy: {params.policy!r}; the re-trial policy is 'wtl'")
+    demos = load_episode_bank(ctx.inputs["demos"], extra=("task_id",))
+    trials = load_episode_bank(
+        ctx.inputs["trials"], extra=("task_id", "cond_episode_index", "policy_seed")
+    )
+    missing = set(params.seeds) - set(int(s) for s in np.unique(trials.columns["policy_seed"]))
+    if missing:
+        raise ValueError(
+            f"train_retrial.seeds: no trials of trial-policy seed(s) {sorted(missing)}; "
+            "pi_II seed s trains on the trials of pi_I seed s"
+        )
+    train(
+        params,
+        ctx,
+        lambda config, seed: RetrialSampler(demos, trials, config, seed),
+        demos.states.shape[-1],
+        demos.actions.shape[-1],
+        _dataset_stats(ctx.inputs["demos"]),
+    )

@@ -1,0 +1,1 @@
+"""Building blocks shared by every policy, chosen by configuration (one module each)."""

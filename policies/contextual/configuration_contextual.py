@@ -1,0 +1,120 @@
+"""The configuration every wtl policy shares: an actor MLP on [state, context] and a head.
+
+BC, MIL, the WTL trial policy (pi_I) and the WTL re-trial policy (pi_II) are this one
+architecture with different defaults (their own ``configuration_*.py``), so the paper's full
+gripper architecture is configuration too:
+
+Args most users change:
+    hidden_dims: actor MLP widths (paper: 2 x 100).
+    head: ``mse`` (deterministic), ``gaussian`` (one learned diagonal Gaussian) or ``mdn``.
+    mdn_components: K for the MDN head (paper sweeps 10 and 20).
+    demo_embedding: ``none``, ``last_state`` (reacher) or ``temporal_conv`` (gripper).
+    trial_embedding: ``none``, ``mean`` (reacher) or ``temporal_conv`` (gripper).
+    sample_actions: sample from the head when acting (the trial policy explores this way).
+    optimizer_lr: Adam learning rate (paper: 1e-3 state-space).
+Other args:
+    layer_norm: LayerNorm after each actor hidden layer (paper's gripper actor).
+    embedding_hidden / embedding_dim: the mean-embedding MLP and its output width.
+    conv_channels / conv_kernel / conv_fc: the temporal-conv embedding.
+    subsample_length: U of Algorithm 3, steps per context episode.
+    use_trial_success: feed the trial's success (+1/-1) to the actor (gripper pi_II).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from lerobot.configs import FeatureType, NormalizationMode, PreTrainedConfig
+from lerobot.configs.types import PolicyFeature
+from lerobot.optim import AdamConfig
+
+DEMO_EMBEDDINGS = ("none", "last_state", "temporal_conv")
+TRIAL_EMBEDDINGS = ("none", "mean", "temporal_conv")
+HEADS = ("mse", "gaussian", "mdn")
+STATE_KEY = "observation.state"
+ACTION_KEY = "action"
+
+
+@dataclass
+class ContextualPolicyConfig(PreTrainedConfig):
+    hidden_dims: list[int] = field(default_factory=lambda: [100, 100])
+    layer_norm: bool = False
+    head: str = "mse"
+    mdn_components: int = 10
+    demo_embedding: str = "none"
+    trial_embedding: str = "none"
+    embedding_hidden: list[int] = field(default_factory=lambda: [100, 100])
+    embedding_dim: int = 32
+    conv_channels: list[int] = field(default_factory=lambda: [64, 32])
+    conv_kernel: int = 10
+    conv_fc: int = 100
+    subsample_length: int = 40
+    sample_actions: bool = False
+    use_trial_success: bool = False
+    optimizer_lr: float = 1e-3
+    action_low: float = -1.0
+    action_high: float = 1.0
+    normalization_mapping: dict[str, NormalizationMode] = field(
+        default_factory=lambda: {
+            "STATE": NormalizationMode.MEAN_STD,
+            "ACTION": NormalizationMode.MEAN_STD,
+        }
+    )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name, value, allowed in [
+            ("head", self.head, HEADS),
+            ("demo_embedding", self.demo_embedding, DEMO_EMBEDDINGS),
+            ("trial_embedding", self.trial_embedding, TRIAL_EMBEDDINGS),
+        ]:
+            if value not in allowed:
+                raise ValueError(f"{type(self).__name__}.{name}: {value!r} not in {allowed}")
+
+    @property
+    def state_dim(self) -> int:
+        return self.input_features[STATE_KEY].shape[0]
+
+    @property
+    def action_dim(self) -> int:
+        return self.output_features[ACTION_KEY].shape[0]
+
+    @property
+    def uses_demo(self) -> bool:
+        return self.demo_embedding != "none"
+
+    @property
+    def uses_trial(self) -> bool:
+        return self.trial_embedding != "none"
+
+    def validate_features(self) -> None:
+        if STATE_KEY not in (self.input_features or {}):
+            raise ValueError(f"{type(self).__name__}: input feature {STATE_KEY!r} is required")
+        if ACTION_KEY not in (self.output_features or {}):
+            raise ValueError(f"{type(self).__name__}: output feature {ACTION_KEY!r} is required")
+
+    @property
+    def observation_delta_indices(self) -> None:
+        return None
+
+    @property
+    def action_delta_indices(self) -> None:
+        return None
+
+    @property
+    def reward_delta_indices(self) -> None:
+        return None
+
+    def get_optimizer_preset(self) -> AdamConfig:
+        return AdamConfig(lr=self.optimizer_lr, grad_clip_norm=10.0)
+
+    def get_scheduler_preset(self) -> None:
+        return None
+
+
+def state_action_features(state_dim: int, action_dim: int) -> dict[str, dict]:
+    """``input_features`` / ``output_features`` kwargs for a state-space policy config."""
+    return {
+        "input_features": {STATE_KEY: PolicyFeature(FeatureType.STATE, (state_dim,))},
+        "output_features": {ACTION_KEY: PolicyFeature(FeatureType.ACTION, (action_dim,))},
+    }

@@ -1,0 +1,91 @@
+"""Turning episodes into the context inputs a policy's architecture takes.
+
+The same function serves meta-training (random Algorithm 3 subsampling, pass an ``rng``) and
+acting (deterministic subsampling, ``rng=None``), so the two cannot drift apart. Episodes come
+as padded numpy arrays with their lengths (gripper episodes end early on success).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import Tensor
+
+from policies.blocks.subsample import subsample_batch
+from policies.contextual.configuration_contextual import ContextualPolicyConfig
+from policies.contextual.modeling_contextual import (
+    DEMO_STATE,
+    TRIAL_ACTION,
+    TRIAL_MASK,
+    TRIAL_REWARD,
+    TRIAL_STATE,
+    TRIAL_SUCCESS,
+)
+
+
+def _gather(array: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """array (B, T, ...) at per-row step indices (B, U) -> (B, U, ...)."""
+    return array[np.arange(len(array))[:, None], index]
+
+
+def demo_context(
+    config: ContextualPolicyConfig,
+    states: np.ndarray,
+    lengths: np.ndarray,
+    rng: np.random.Generator | None = None,
+) -> dict[str, np.ndarray]:
+    if config.demo_embedding == "none":
+        return {}
+    if config.demo_embedding == "last_state":
+        index = (np.asarray(lengths) - 1)[:, None]
+    else:
+        index = subsample_batch(lengths, config.subsample_length, rng)
+    return {DEMO_STATE: _gather(states, index)}
+
+
+def trial_context(
+    config: ContextualPolicyConfig,
+    states: np.ndarray,
+    actions: np.ndarray,
+    rewards: np.ndarray,
+    lengths: np.ndarray,
+    success: np.ndarray,
+    rng: np.random.Generator | None = None,
+    demo_states: np.ndarray | None = None,
+    demo_lengths: np.ndarray | None = None,
+) -> dict[str, np.ndarray]:
+    out: dict[str, np.ndarray] = {}
+    if config.trial_embedding == "mean":
+        # all transitions; the mean embedding is order-free and masks the padding
+        steps = np.arange(states.shape[1])[None, :]
+        out.update(
+            {
+                TRIAL_STATE: states,
+                TRIAL_ACTION: actions,
+                TRIAL_REWARD: rewards,
+                TRIAL_MASK: steps < np.asarray(lengths)[:, None],
+            }
+        )
+    elif config.trial_embedding == "temporal_conv":
+        index = subsample_batch(lengths, config.subsample_length, rng)
+        demo_index = subsample_batch(demo_lengths, config.subsample_length, rng)
+        out.update(
+            {
+                TRIAL_STATE: _gather(states, index),
+                TRIAL_ACTION: _gather(actions, index),
+                TRIAL_REWARD: _gather(rewards, index),
+                DEMO_STATE: _gather(demo_states, demo_index),
+            }
+        )
+    if config.use_trial_success:
+        out[TRIAL_SUCCESS] = np.where(np.asarray(success, dtype=bool), 1.0, -1.0)
+    return out
+
+
+def to_tensors(batch: dict[str, np.ndarray], device: str | torch.device) -> dict[str, Tensor]:
+    out = {}
+    for key, value in batch.items():
+        value = np.asarray(value)
+        dtype = torch.bool if value.dtype == bool else torch.float32
+        out[key] = torch.as_tensor(value, dtype=dtype, device=device)
+    return out

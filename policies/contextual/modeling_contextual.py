@@ -1,0 +1,175 @@
+"""The shared policy model: context embeddings + actor MLP + action head.
+
+Batches (all tensors, unnormalised; the policy normalises with the stats it was built with):
+
+    observation.state        (B, T, S) or (B, S)   states to act in (target demo at training)
+    action                   (B, T, A) or (B, A)   target actions (training only)
+    demo.observation.state   (B, Td, S)            the conditioning demonstration
+    trial.observation.state  (B, Tt, S)            the trial (pi_II only)
+    trial.action             (B, Tt, A)
+    trial.reward             (B, Tt)
+    trial.success            (B,)                  +1 / -1
+    trial.mask               (B, Tt)               valid steps of padded trials (mean embedding)
+
+Context is computed once per episode (``embed_context``) and reused at every step.
+"""
+
+from __future__ import annotations
+
+import torch
+from lerobot.policies.pretrained import PreTrainedPolicy
+from torch import Tensor
+
+from policies.blocks.embeddings import MeanTransitionEmbedding, TemporalConvEmbedding
+from policies.blocks.heads import make_head
+from policies.blocks.mlp import mlp, output_width
+from policies.blocks.normalize import Normalizer
+from policies.contextual.configuration_contextual import (
+    ACTION_KEY,
+    STATE_KEY,
+    ContextualPolicyConfig,
+)
+
+DEMO_STATE = "demo.observation.state"
+TRIAL_STATE = "trial.observation.state"
+TRIAL_ACTION = "trial.action"
+TRIAL_REWARD = "trial.reward"
+TRIAL_SUCCESS = "trial.success"
+TRIAL_MASK = "trial.mask"  # (B, Tt) valid steps of padded trials
+
+
+class ContextualPolicy(PreTrainedPolicy):
+    """Base of BC, MIL, WTL trial and re-trial policies (each a thin subclass)."""
+
+    config_class = ContextualPolicyConfig
+    name = "wtl_contextual"
+
+    def __init__(self, config: ContextualPolicyConfig, dataset_stats: dict | None = None, **_):
+        super().__init__(config)
+        config.validate_features()
+        self.config = config
+        stats = dataset_stats or {}
+        s, a = config.state_dim, config.action_dim
+        self.normalize_state = Normalizer(s, stats.get(STATE_KEY))
+        self.normalize_action = Normalizer(a, stats.get(ACTION_KEY))
+        u = config.subsample_length
+
+        context_dim = 0
+        self.demo_embedding = None
+        if config.demo_embedding == "last_state":
+            context_dim += s
+        elif config.demo_embedding == "temporal_conv":
+            self.demo_embedding = TemporalConvEmbedding(
+                s,
+                u,
+                tuple(config.conv_channels),
+                config.conv_kernel,
+                config.conv_fc,
+                config.embedding_dim,
+            )
+            context_dim += config.embedding_dim
+        self.trial_embedding = None
+        if config.trial_embedding == "mean":
+            self.trial_embedding = MeanTransitionEmbedding(
+                s, a, config.embedding_hidden, config.embedding_dim
+            )
+            context_dim += config.embedding_dim
+        elif config.trial_embedding == "temporal_conv":
+            # [demo states, trial states, trial reward] per step, concatenated on features
+            self.trial_embedding = TemporalConvEmbedding(
+                2 * s + 1,
+                u,
+                tuple(config.conv_channels),
+                config.conv_kernel,
+                config.conv_fc,
+                config.embedding_dim,
+            )
+            context_dim += config.embedding_dim
+        if config.use_trial_success:
+            context_dim += 1
+        self.context_dim = context_dim
+        self.actor = mlp(s + context_dim, config.hidden_dims, layer_norm=config.layer_norm)
+        self.head = make_head(
+            config.head,
+            output_width(config.hidden_dims, s + context_dim),
+            a,
+            config.mdn_components,
+        )
+        self._context: Tensor | None = None
+
+    # -- context ---------------------------------------------------------------------------
+    def embed_context(self, batch: dict[str, Tensor]) -> Tensor:
+        """(B, context_dim) from the conditioning demo (and trial); (B, 0) for BC."""
+        cfg = self.config
+        parts = []
+        ref = batch[DEMO_STATE] if cfg.uses_demo else batch[STATE_KEY]
+        if cfg.uses_demo:
+            demo = self.normalize_state(batch[DEMO_STATE])
+            if cfg.demo_embedding == "last_state":
+                parts.append(demo[:, -1])
+            else:
+                parts.append(self.demo_embedding(demo))
+        if cfg.uses_trial:
+            trial = self.normalize_state(batch[TRIAL_STATE])
+            reward = batch[TRIAL_REWARD]
+            if cfg.trial_embedding == "mean":
+                actions = self.normalize_action(batch[TRIAL_ACTION])
+                mask = batch.get(TRIAL_MASK)
+                parts.append(self.trial_embedding(trial, actions, reward, mask))
+            else:
+                demo = self.normalize_state(batch[DEMO_STATE])
+                parts.append(self.trial_embedding(torch.cat([demo, trial, reward[..., None]], -1)))
+        if cfg.use_trial_success:
+            parts.append(batch[TRIAL_SUCCESS].reshape(-1, 1).to(ref.dtype))
+        if not parts:
+            return ref.new_zeros(ref.shape[0], 0)
+        return torch.cat(parts, dim=-1)
+
+    def _features(self, state: Tensor, context: Tensor) -> Tensor:
+        state = self.normalize_state(state)
+        if state.dim() == 3:
+            context = context[:, None].expand(-1, state.shape[1], -1)
+        return self.actor(torch.cat([state, context], dim=-1))
+
+    # -- training --------------------------------------------------------------------------
+    def forward(self, batch: dict[str, Tensor]) -> tuple[Tensor, dict]:
+        context = self.embed_context(batch)
+        features = self._features(batch[STATE_KEY], context)
+        loss = self.head.loss(features, self.normalize_action(batch[ACTION_KEY])).mean()
+        return loss, {"loss": float(loss.detach())}
+
+    # -- acting ----------------------------------------------------------------------------
+    @torch.no_grad()
+    def act(self, state: Tensor, context: Tensor, sample: bool | None = None) -> Tensor:
+        """Actions (N, A) for states (N, S) under precomputed contexts (N, C)."""
+        sample = self.config.sample_actions if sample is None else sample
+        action = self.normalize_action.inverse(
+            self.head.act(self._features(state, context), sample)
+        )
+        return action.clamp(self.config.action_low, self.config.action_high)
+
+    def set_context(self, batch: dict[str, Tensor]) -> None:
+        """Condition on an episode's demo (and trial) for the following ``select_action`` calls."""
+        with torch.no_grad():
+            self._context = self.embed_context(batch)
+
+    def reset(self) -> None:
+        self._context = None
+
+    @torch.no_grad()
+    def select_action(self, batch: dict[str, Tensor], **_) -> Tensor:
+        state = batch[STATE_KEY]
+        context = self._context
+        if context is None:
+            if self.config.uses_demo or self.config.uses_trial:
+                context = self.embed_context(batch)
+            else:
+                context = state.new_zeros(state.shape[0], 0)
+        return self.act(state, context)
+
+    @torch.no_grad()
+    def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs) -> Tensor:
+        return self.select_action(batch, **kwargs)[:, None]
+
+    def get_optim_params(self) -> dict:
+        return self.parameters()

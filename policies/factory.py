@@ -1,0 +1,86 @@
+"""The one place that maps policy type names to classes (as LeRobot's own factory does)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+from pathlib import Path
+
+from policies.bc.modeling_bc import BCPolicy
+from policies.contextual.configuration_contextual import (
+    ContextualPolicyConfig,
+    state_action_features,
+)
+from policies.contextual.modeling_contextual import ContextualPolicy
+from policies.mil.modeling_mil import MILPolicy
+from policies.wtl_retrial.modeling_wtl_retrial import WTLRetrialPolicy
+from policies.wtl_trial.modeling_wtl_trial import WTLTrialPolicy
+
+POLICY_CLASSES: dict[str, type[ContextualPolicy]] = {
+    cls.name: cls for cls in (BCPolicy, MILPolicy, WTLTrialPolicy, WTLRetrialPolicy)
+}
+# short names used in stages.yaml and results
+METHOD_TYPES = {"bc": "wtl_bc", "mil": "wtl_mil", "wtl_trial": "wtl_trial", "wtl": "wtl_retrial"}
+
+
+class PolicyLoadError(ValueError):
+    pass
+
+
+def get_policy_class(policy_type: str) -> type[ContextualPolicy]:
+    policy_type = METHOD_TYPES.get(policy_type, policy_type)
+    if policy_type not in POLICY_CLASSES:
+        raise PolicyLoadError(
+            f"unknown policy type {policy_type!r}; known: {sorted(POLICY_CLASSES)}"
+        )
+    return POLICY_CLASSES[policy_type]
+
+
+def make_policy(
+    policy_type: str,
+    state_dim: int,
+    action_dim: int,
+    dataset_stats: dict | None = None,
+    device: str = "cpu",
+    **overrides,
+) -> ContextualPolicy:
+    cls = get_policy_class(policy_type)
+    config: ContextualPolicyConfig = cls.config_class(
+        device=device, **state_action_features(state_dim, action_dim), **overrides
+    )
+    return cls(config, dataset_stats=dataset_stats).to(device)
+
+
+def checkpoint_type(path: Path) -> str:
+    """The policy type a checkpoint dir declares, with a clear error when it is not one."""
+    path = Path(path)
+    config_file = path / "config.json"
+    if not path.is_dir() or not config_file.is_file():
+        raise PolicyLoadError(f"{path}: not a policy checkpoint (no config.json)")
+    if not (path / "model.safetensors").is_file():
+        raise PolicyLoadError(f"{path}: not a policy checkpoint (no model.safetensors)")
+    try:
+        return json.loads(config_file.read_text())["type"]
+    except (json.JSONDecodeError, KeyError) as err:
+        raise PolicyLoadError(f"{config_file}: no policy 'type' ({err})") from None
+
+
+def load_policy(
+    path: Path, expected: str | tuple[str, ...] | None = None, device: str | None = None
+) -> ContextualPolicy:
+    """``from_pretrained`` with our checks: a checkpoint, of the expected type(s)."""
+    policy_type = checkpoint_type(path)
+    if expected is not None:
+        wanted = (expected,) if isinstance(expected, str) else expected
+        wanted = tuple(METHOD_TYPES.get(w, w) for w in wanted)
+        if policy_type not in wanted:
+            raise PolicyLoadError(
+                f"{path}: checkpoint of a {policy_type!r} policy, expected {' or '.join(wanted)}"
+            )
+    cls = get_policy_class(policy_type)
+    kwargs = {"device": device} if device else {}
+    with contextlib.redirect_stdout(io.StringIO()):  # lerobot prints "Loading weights from..."
+        policy = cls.from_pretrained(str(path), strict=True, **kwargs)
+    policy.eval()
+    return policy

@@ -1,0 +1,18 @@
+"""WTL Phase II policy pi_II: conditions on the demonstration, the trial and its rewards,
+imitates another demonstration of the same task (paper eq. 3-4)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from lerobot.configs import PreTrainedConfig
+
+from policies.contextual.configuration_contextual import ContextualPolicyConfig
+
+
+@PreTrainedConfig.register_subclass("wtl_retrial")
+@dataclass
+class WTLRetrialConfig(ContextualPolicyConfig):
+    demo_embedding: str = "last_state"
+    trial_embedding: str = "mean"
+    head: str = "mse"

@@ -1,0 +1,102 @@
+"""`wtl eval`: lerobot-eval's eval_info.json, and clear errors on bad input."""
+
+import json
+
+import pytest
+
+from pipeline.cli import main
+from policies.factory import make_policy
+
+LEROBOT_OVERALL = {
+    "avg_sum_reward",
+    "avg_max_reward",
+    "pc_success",
+    "n_episodes",
+    "eval_s",
+    "eval_ep_s",
+    "video_paths",
+}
+
+
+@pytest.fixture(scope="module")
+def checkpoints(tmp_path_factory):
+    root = tmp_path_factory.mktemp("ckpt")
+    for method in ("mil", "wtl_trial", "wtl"):
+        make_policy(method, 12, 2).save_pretrained(root / method)
+    return root
+
+
+def test_eval_writes_lerobot_eval_info(checkpoints, tmp_path):
+    argv = [
+        "eval",
+        f"--policy.path={checkpoints / 'wtl'}",
+        f"--policy.trial_path={checkpoints / 'wtl_trial'}",
+        "--env.type=reacher",
+        "--eval.n_episodes=6",
+        f"--output_dir={tmp_path}",
+        "--seed=3",
+    ]
+    assert main(argv) == 0
+    info = json.loads((tmp_path / "eval_info.json").read_text())
+    assert {"per_task", "per_group", "overall"} <= set(info)
+    assert LEROBOT_OVERALL <= set(info["overall"]) and info["overall"]["n_episodes"] == 6
+    task = info["per_task"][0]
+    assert {"task_group", "task_id", "metrics"} <= set(task)
+    assert {"sum_rewards", "max_rewards", "successes", "video_paths"} <= set(task["metrics"])
+    for group in info["per_group"].values():
+        assert {"avg_sum_reward", "avg_max_reward", "pc_success", "n_episodes"} <= set(group)
+    assert info["method"] == "wtl" and "trial_overall" in info["wtl"]
+
+
+def test_eval_single_policy_with_video(checkpoints, tmp_path):
+    argv = [
+        "eval",
+        f"--policy.path={checkpoints / 'mil'}",
+        "--env.type=reacher",
+        "--eval.n_episodes=2",
+        f"--output_dir={tmp_path}",
+        "--eval.videos=1",
+    ]
+    assert main(argv) == 0
+    info = json.loads((tmp_path / "eval_info.json").read_text())
+    (video,) = info["overall"]["video_paths"]
+    assert video.endswith(".mp4") and (tmp_path / "videos").is_dir()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--policy.path={tmp}/nowhere"], "--policy.path={tmp}/nowhere: "),
+        (["--policy.path={ckpt}/wtl"], "--policy.trial_path (the WTL trial policy) is required"),
+        (
+            ["--policy.path={ckpt}/wtl", "--policy.trial_path={ckpt}/mil"],
+            "checkpoint of a 'wtl_mil' policy, expected wtl_trial",
+        ),
+        (
+            ["--policy.path={ckpt}/mil", "--policy.trial_path={ckpt}/wtl_trial"],
+            "only for a WTL re-trial policy",
+        ),
+        (["--policy.path={ckpt}/mil", "--env.type=nope"], "--env.type=nope: unknown"),
+        (["--policy.path={ckpt}/mil", "--demos.root={tmp}"], "wtl_tasks.json: missing"),
+    ],
+)
+def test_bad_input_is_a_clear_error(checkpoints, tmp_path, capsys, args, message):
+    fill = {"ckpt": checkpoints, "tmp": tmp_path}
+    argv = ["eval", *[a.format(**fill) for a in args], f"--output_dir={tmp_path / 'o'}"]
+    assert main(argv) == 2
+    assert message.format(**fill) in capsys.readouterr().err
+
+
+def test_feature_mismatch_names_the_dataset(smoke_demos, tmp_path, capsys):
+    _, _, demos_root = smoke_demos
+    make_policy("mil", 10, 2).save_pretrained(tmp_path / "small")
+    argv = [
+        "eval",
+        f"--policy.path={tmp_path / 'small'}",
+        f"--demos.root={demos_root}",
+        "--eval.n_episodes=2",
+        f"--output_dir={tmp_path / 'o'}",
+    ]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert str(demos_root) in err and "observation.state has 12 dims" in err and "takes 10" in err

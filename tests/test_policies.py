@@ -1,0 +1,161 @@
+"""Policies: save/load round trips, the paper's objectives, the building blocks."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from pipeline.episode_bank import load_episode_bank
+from pipeline.meta_batches import ImitationSampler
+from policies.blocks.heads import MDNHead, mixture_log_prob
+from policies.blocks.subsample import subsample_batch, subsample_indices
+from policies.contextual.context import to_tensors
+from policies.factory import PolicyLoadError, load_policy, make_policy
+
+STATS = {
+    "observation.state": {"mean": [0.1] * 12, "std": [2.0] * 12},
+    "action": {"mean": [0.0, 0.1], "std": [0.5, 0.4]},
+}
+
+
+def _batch(b=4, t=40, seed=0):
+    g = torch.Generator().manual_seed(seed)
+    return {
+        "observation.state": torch.randn(b, t, 12, generator=g),
+        "action": torch.randn(b, t, 2, generator=g),
+        "demo.observation.state": torch.randn(b, 1, 12, generator=g),
+        "trial.observation.state": torch.randn(b, 50, 12, generator=g),
+        "trial.action": torch.randn(b, 50, 2, generator=g),
+        "trial.reward": -torch.rand(b, 50, generator=g),
+        "trial.mask": torch.ones(b, 50, dtype=torch.bool),
+    }
+
+
+@pytest.mark.parametrize("method", ["bc", "mil", "wtl_trial", "wtl"])
+def test_save_load_round_trip_gives_identical_outputs(tmp_path, method):
+    policy = make_policy(method, 12, 2, STATS)
+    batch = _batch()
+    loss, _ = policy(batch)
+    loss.backward()  # a trained-looking policy: weights are what they are, buffers matter
+    policy.save_pretrained(tmp_path)
+    assert (tmp_path / "config.json").is_file() and (tmp_path / "model.safetensors").is_file()
+    loaded = load_policy(tmp_path, method)
+    assert type(loaded) is type(policy) and loaded.config.type == policy.config.type
+    state = batch["observation.state"][:, 0]
+    with torch.no_grad():
+        a = policy.act(state, policy.embed_context(batch), sample=False)
+        b = loaded.act(state, loaded.embed_context(batch), sample=False)
+        assert torch.equal(a, b)
+        assert torch.equal(policy(batch)[0], loaded(batch)[0])
+    torch.testing.assert_close(loaded.normalize_action.std, torch.tensor([0.5, 0.4]))
+
+
+def test_loading_the_wrong_type_or_a_non_checkpoint_is_a_clear_error(tmp_path):
+    make_policy("mil", 12, 2, STATS).save_pretrained(tmp_path / "mil")
+    with pytest.raises(
+        PolicyLoadError, match="checkpoint of a 'wtl_mil' policy, expected wtl_retrial"
+    ):
+        load_policy(tmp_path / "mil", "wtl")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(PolicyLoadError, match="not a policy checkpoint"):
+        load_policy(tmp_path / "empty")
+
+
+def test_trial_policy_samples_and_others_are_deterministic():
+    batch = _batch()
+    state = batch["observation.state"][:, 0]
+    trial = make_policy("wtl_trial", 12, 2, STATS)
+    context = trial.embed_context(batch)
+    assert not torch.equal(trial.act(state, context), trial.act(state, context))
+    mil = make_policy("mil", 12, 2, STATS)
+    context = mil.embed_context(batch)
+    assert torch.equal(mil.act(state, context), mil.act(state, context))
+
+
+def test_retrial_action_depends_on_the_trial_and_its_rewards():
+    policy = make_policy("wtl", 12, 2, STATS)
+    batch = _batch()
+    state = batch["observation.state"][:, 0]
+    base = policy.act(state, policy.embed_context(batch))
+    flipped = dict(batch, **{"trial.reward": -1.0 - batch["trial.reward"]})
+    assert not torch.allclose(base, policy.act(state, policy.embed_context(flipped)))
+    mil = make_policy("mil", 12, 2, STATS)
+    assert torch.equal(mil.embed_context(batch), mil.embed_context(flipped))
+
+
+def test_bc_ignores_the_demo():
+    policy = make_policy("bc", 12, 2, STATS)
+    a, b = _batch(seed=1), _batch(seed=1)
+    b["demo.observation.state"] = b["demo.observation.state"] + 5
+    assert torch.equal(policy(a)[0], policy(b)[0])
+
+
+def test_gaussian_loss_is_the_negative_log_likelihood():
+    policy = make_policy("wtl_trial", 12, 2, STATS)
+    batch = {k: v[:1, :3] for k, v in _batch().items() if k != "trial.mask"}
+    loss, _ = policy(batch)
+    features = policy._features(batch["observation.state"], policy.embed_context(batch))
+    mean = policy.head.mean(features)
+    std = policy.head.log_std.exp()
+    target = policy.normalize_action(batch["action"])
+    dist = torch.distributions.Normal(mean, std)
+    torch.testing.assert_close(loss, -dist.log_prob(target).sum(-1).mean())
+
+
+def test_mdn_log_likelihood_matches_a_hand_computed_mixture():
+    logits = torch.tensor([[0.0, math.log(3.0)]])  # weights 1/4, 3/4
+    means = torch.tensor([[[0.0, 0.0], [1.0, -1.0]]])
+    scales = torch.tensor([[[1.0, 1.0], [0.5, 2.0]]])
+    x = torch.tensor([[0.5, -0.5]])
+
+    def normal(v, m, s):
+        return math.exp(-0.5 * ((v - m) / s) ** 2) / (s * math.sqrt(2 * math.pi))
+
+    expected = math.log(
+        0.25 * normal(0.5, 0, 1) * normal(-0.5, 0, 1)
+        + 0.75 * normal(0.5, 1, 0.5) * normal(-0.5, -1, 2)
+    )
+    assert mixture_log_prob(logits, means, scales, x).item() == pytest.approx(expected, rel=1e-6)
+    head = MDNHead(4, 2, components=3)
+    features = torch.randn(5, 4)
+    action = head.act(features)  # deterministic: the mean of the most probable component
+    logits, means, _ = head.mixture(features)
+    best = means[torch.arange(5), logits.argmax(-1)]
+    torch.testing.assert_close(action, best)
+
+
+def test_subsampling_keeps_first_and_last_and_sorts():
+    rng = np.random.default_rng(0)
+    for length in [3, 10, 50, 200]:
+        index = subsample_indices(length, 40, rng)
+        assert len(index) == 40 and index[0] == 0 and index[-1] == length - 1
+        assert np.all(np.diff(index) >= 0)
+        assert np.all((index[1:-1] >= 1) & (index[1:-1] <= length - 2))
+    np.testing.assert_array_equal(subsample_indices(50, 40), np.sort(np.arange(40) % 50))
+    np.testing.assert_array_equal(subsample_indices(7, 40), np.sort(np.arange(40) % 7))
+    batch = subsample_batch(np.array([50, 5, 12]), 40, rng)
+    assert (batch[:, 0] == 0).all() and (batch[:, -1] == [49, 4, 11]).all()
+    assert (np.diff(batch, axis=1) >= 0).all()
+
+
+def test_imitation_target_demo_differs_from_the_conditioning_demo(smoke_demos):
+    _, _, root = smoke_demos
+    bank = load_episode_bank(root, extra=("task_id",))
+    config = make_policy("mil", 12, 2, STATS).config
+    sampler = ImitationSampler(bank, config)
+    batch = sampler.sample(256, np.random.default_rng(0))
+    cond, target = batch["_cond_episode"], batch["_target_episode"]
+    assert (cond != target).all()
+    assert (bank.columns["task_id"][cond] == bank.columns["task_id"][target]).all()
+    train_ids = {t.task_id for t in bank.tasks_in("meta_train")}
+    assert set(bank.columns["task_id"][cond]) <= train_ids
+    # the conditioning input is the cond demo's last state, the targets the other demo's
+    np.testing.assert_array_equal(
+        batch["demo.observation.state"][:, 0], bank.states[cond, bank.lengths[cond] - 1]
+    )
+    assert batch["observation.state"].shape == (256, 40, 12)
+    loss, _ = make_policy("mil", 12, 2, STATS)(
+        to_tensors({k: v for k, v in batch.items() if not k.startswith("_")}, "cpu")
+    )
+    assert torch.isfinite(loss)

@@ -1,0 +1,97 @@
+"""The whole reacher pipeline at the smoke preset: every dataset, checkpoint and result."""
+
+import json
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from pipeline.cli import main
+from pipeline.config import load_config
+from pipeline.episode_bank import load_episode_bank
+from pipeline.runner import run, status
+from pipeline.tasks import read_tasks
+
+
+@pytest.fixture(scope="module")
+def smoke_pipeline(tmp_path_factory):
+    out = tmp_path_factory.mktemp("pipeline")
+    config = load_config(ROOT / "stages.yaml", "smoke")
+    paths = run(config, out, quiet=True, log=lambda *_: None)
+    return config, out, paths
+
+
+def test_every_stage_materialised_and_up_to_date(smoke_pipeline):
+    config, out, paths = smoke_pipeline
+    assert set(paths) == set(config.stages)
+    assert all(s.state == "up to date" for s in status(config, out))
+    for name in ("reacher_bc", "reacher_mil", "reacher_wtl_trial", "reacher_wtl"):
+        for seed in config.stages[name].params["seeds"]:
+            seed_dir = paths[name] / f"seed_{seed}"
+            assert (seed_dir / "model.safetensors").is_file()
+            assert (seed_dir / "train_log.csv").read_text().startswith("step,loss")
+            assert list((seed_dir / "snapshots").iterdir())
+        assert json.loads((paths[name] / "wtl_lineage.json").read_text())["stage"] == name
+
+
+def test_trials_dataset_knows_its_task_demo_and_rewards(smoke_pipeline):
+    config, _, paths = smoke_pipeline
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    trials_root = paths["reacher_trials"]
+    dataset = LeRobotDataset("wtl/reacher_trials", root=trials_root)
+    n_train = config.stages["reacher_demos"].params["n_train_tasks"]
+    n_seeds = len(config.stages["reacher_wtl_trial"].params["seeds"])
+    assert dataset.num_episodes == n_train * n_seeds
+    header, tasks = read_tasks(trials_root)
+    assert header["conditioned_on"]["stage"] == "reacher_demos"
+    assert header["conditioned_on"]["version"] == paths["reacher_demos"].name
+    trials = load_episode_bank(trials_root, ("task_id", "cond_episode_index", "episode_return"))
+    demos = load_episode_bank(paths["reacher_demos"], ("task_id",))
+    cond = trials.columns["cond_episode_index"]
+    # each trial was conditioned on a demonstration of its own task
+    np.testing.assert_array_equal(demos.columns["task_id"][cond], trials.columns["task_id"])
+    np.testing.assert_allclose(trials.columns["episode_return"], trials.returns, rtol=1e-5)
+    card = (trials_root / "README.md").read_text()
+    assert "trial success rate" in card and paths["reacher_demos"].name in card
+
+
+def test_results_file_and_figure(smoke_pipeline, capsys):
+    config, out, paths = smoke_pipeline
+    eval_root = paths["reacher_eval"]
+    assert (eval_root / "figure4.png").stat().st_size > 1000
+    assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
+    results = json.loads(capsys.readouterr().out)
+    n_test = config.stages["reacher_demos"].params["n_test_tasks"]
+    n_seeds = len(config.stages["reacher_bc"].params["seeds"])
+    assert set(results["reacher"]) == {"bc", "mil", "wtl_trial", "wtl", "expert"}
+    for method, row in results["reacher"].items():
+        assert row["metric"] == "return" and row["n_tasks"] == n_test
+        assert row["n_seeds"] == (1 if method == "expert" else n_seeds)
+        lo, hi = row["ci95"]
+        assert lo <= row["mean"] <= hi
+    assert results["reacher"]["expert"]["mean"] > results["reacher"]["bc"]["mean"]
+    assert main(["results", "--preset", "smoke", "--out", str(out)]) == 0
+    table = capsys.readouterr().out
+    assert "WTL (Phase II)" in table and "expert" in table
+
+
+def test_rollouts_dataset_has_every_episode_labelled(smoke_pipeline):
+    config, _, paths = smoke_pipeline
+    bank = load_episode_bank(
+        paths["reacher_eval"],
+        ("method", "phase", "policy_seed", "trial_episode_index", "episode_return", "task_id"),
+    )
+    n_test = config.stages["reacher_demos"].params["n_test_tasks"]
+    n_seeds = len(config.stages["reacher_bc"].params["seeds"])
+    assert bank.num_episodes == n_test * (1 + 4 * n_seeds)
+    retrials = np.flatnonzero(bank.columns["phase"] == 2)
+    trials = bank.columns["trial_episode_index"][retrials]
+    assert (bank.columns["phase"][trials] == 1).all()  # each re-trial points at its trial
+    np.testing.assert_array_equal(
+        bank.columns["task_id"][trials], bank.columns["task_id"][retrials]
+    )
+    np.testing.assert_array_equal(
+        bank.columns["policy_seed"][trials], bank.columns["policy_seed"][retrials]
+    )
+    np.testing.assert_allclose(bank.columns["episode_return"], bank.returns, rtol=1e-5)
