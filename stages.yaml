@@ -6,7 +6,7 @@ stages:
     fn: reacher_demos
     description: expert demonstrations on the reacher, 2 per task, meta-train/val/test splits
     params:
-      n_train_tasks: 2000
+      n_train_tasks: 10000
       n_val_tasks: 100
       n_test_tasks: 200
       demos_per_task: 2
@@ -21,7 +21,7 @@ stages:
       steps: 3000
       batch_tasks: 100
       lr: 0.001
-      seeds: [0, 1, 2]
+      seeds: [0, 1]
       snapshots: 6
 
   reacher_mil:
@@ -48,7 +48,9 @@ stages:
     fn: train_retrial
     description: WTL Phase II policy pi_II, conditioned on the demo, the trial and its rewards
     deps: {demos: reacher_demos, trials: reacher_trials}
-    params: {<<: *train, policy: wtl}
+    # pi_II learns to read the reversal from the trial only after a plateau (about 2,000
+    # steps at lr 1e-3), so it trains longer than the others
+    params: {<<: *train, policy: wtl, steps: 6000}
 
   reacher_eval:
     fn: evaluate

@@ -1,6 +1,7 @@
 """Scripted expert for the reacher: knows the task (target and reversals) and reaches.
 
-Parse the observation, solve the arm's inverse kinematics for the right target, and track
+Parse the observation, solve the arm's inverse kinematics for the right target (a fixed elbow
+branch), and track
 that joint configuration with a PD controller; then undo the task's reversal so the torque
 that reaches the joint is the intended one. Works on one observation or a batch.
 """
@@ -24,12 +25,12 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
     return (angle + np.pi) % (2 * np.pi) - np.pi
 
 
-def inverse_kinematics(goal: np.ndarray, elbow_now: np.ndarray) -> np.ndarray:
-    """Joint angles putting the tip at ``goal``; the elbow branch nearest the current one."""
+def inverse_kinematics(goal: np.ndarray, elbow_sign: np.ndarray | float = 1.0) -> np.ndarray:
+    """Joint angles putting the tip at ``goal``, on the elbow branch of ``elbow_sign``."""
     l1, l2 = LINK_LENGTHS
     r2 = np.sum(goal**2, axis=-1)
     cos_elbow = np.clip((r2 - l1**2 - l2**2) / (2 * l1 * l2), -1.0, 1.0)
-    elbow = np.arccos(cos_elbow) * np.where(elbow_now >= 0, 1.0, -1.0)
+    elbow = np.arccos(cos_elbow) * elbow_sign
     shoulder = np.arctan2(goal[..., 1], goal[..., 0]) - np.arctan2(
         l2 * np.sin(elbow), l1 + l2 * np.cos(elbow)
     )
@@ -49,7 +50,10 @@ class ReacherExpert:
         goal = np.take_along_axis(
             parts["targets"], target[..., None, None].repeat(2, axis=-1), axis=-2
         )[..., 0, :]
-        q_goal = inverse_kinematics(goal, parts["q"][..., 1])
+        # Always the same elbow branch: choosing the branch nearest the current elbow angle
+        # would switch at q1 = 0, where every episode starts, and a policy imitating the
+        # expert cannot see which side of that switch it is on (same return either way).
+        q_goal = inverse_kinematics(goal, 1.0)
         torque = self.kp * _wrap(q_goal - parts["q"]) - self.kd * parts["qvel"]
         if self.noise:
             torque = torque + self.noise * self.rng.standard_normal(torque.shape)

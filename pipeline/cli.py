@@ -38,7 +38,10 @@ def cmd_results(args: argparse.Namespace) -> int:
     from pipeline.results import collect_results, format_table
 
     config = load_config(args.config, args.preset)
-    results = collect_results(config, args.out)
+    notes: list[str] = []
+    results = collect_results(config, args.out, notes)
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
     if not results:
         raise FileNotFoundError(
             f"no results under {args.out} for preset {args.preset!r}; "

@@ -82,3 +82,99 @@ def episode_stats(columns: dict[str, np.ndarray], features: dict[str, dict]) -> 
         for key, value in columns.items()
         if features[key]["dtype"] not in ("string", "language")
     }
+
+
+def _edge(i: np.ndarray, start: np.ndarray, step: np.ndarray, stop: np.ndarray) -> np.ndarray:
+    """np.linspace(start, stop, NUM_BINS + 1)[i], elementwise, with linspace's arithmetic."""
+    values = i.astype(start.dtype) * step + start
+    return np.where(i >= NUM_BINS, stop, values)
+
+
+def _batched_feature_stats(values: np.ndarray) -> list[dict[str, np.ndarray]] | None:
+    """``feature_stats`` for E episodes of equal length at once: values (E, T) or (E, T, D).
+
+    Returns None when the bin search does not settle in a few passes (pathological ranges);
+    the caller then falls back to the per-episode code.
+    """
+    keep_1d = values.ndim == 2
+    x = values[..., None] if keep_1d else values.reshape(*values.shape[:2], -1)
+    x = x.astype(np.result_type(x.dtype, np.float32), copy=False)
+    n_eps, count, _ = x.shape
+    mean = np.mean(x, axis=1)
+    mean_sq = np.mean(x**2, axis=1)
+    low, high = np.min(x, axis=1), np.max(x, axis=1)
+    start, stop = low - 1e-10, high + 1e-10
+    step = (stop - start) / NUM_BINS
+    s, st, e = start[:, None], step[:, None], stop[:, None]  # broadcast over time
+    with np.errstate(divide="ignore", invalid="ignore"):
+        guess = np.floor((x - s) / st)
+    guess = np.where(np.isfinite(guess), guess, NUM_BINS)
+    bins = np.clip(guess, -1, NUM_BINS).astype(np.int64)
+    for _ in range(6):  # settle on the largest b with edge(b) <= x (searchsorted 'right' - 1)
+        up = (bins < NUM_BINS) & (_edge(np.clip(bins + 1, 0, NUM_BINS), s, st, e) <= x)
+        down = (bins >= 0) & (_edge(np.clip(bins, 0, NUM_BINS), s, st, e) > x)
+        if not up.any() and not down.any():
+            break
+        bins = bins + up - down
+    else:
+        return None
+    inside = (x >= s) & (x <= e)
+    bins = np.where(bins == NUM_BINS, NUM_BINS - 1, bins)
+    bins = np.sort(np.where(inside, bins, NUM_BINS + 1), axis=1)  # outside ones sort last
+    valid = inside.sum(axis=1)
+    out = {
+        "min": low, "max": high, "mean": mean,
+        "std": np.sqrt(np.maximum(0, mean_sq - mean**2)),
+    }
+    for q in QUANTILES:
+        target = q * count
+        needed = math.ceil(target) if target > 0 else 0
+        first, last = _edge(np.zeros_like(bins[:, 0]), start, step, stop), stop
+        if needed == 0:
+            out[f"q{int(q * 100):02d}"] = first.astype(np.float64)
+            continue
+        idx = bins[:, needed - 1]
+        before = (bins < idx[:, None]).sum(axis=1).astype(np.float64)
+        in_bin = (bins == idx[:, None]).sum(axis=1).astype(np.float64)
+        safe = np.clip(idx, 0, NUM_BINS - 1)
+        lo = _edge(safe, start, step, stop)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            value = lo + ((target - before) / in_bin) * (_edge(safe + 1, start, step, stop) - lo)
+        value = np.where(idx == 0, first, value)
+        value = np.where(needed > valid, last, value)
+        out[f"q{int(q * 100):02d}"] = value
+    counts = np.array([count])
+    per_episode = []
+    for i in range(n_eps):
+        stats = {k: v[i] for k, v in out.items()}
+        if keep_1d:
+            stats = {k: v.reshape(1) for k, v in stats.items()}
+        stats["count"] = counts.copy()
+        per_episode.append(stats)
+    return per_episode
+
+
+def many_episode_stats(episodes: list[dict[str, np.ndarray]], features: dict) -> list[dict]:
+    """``episode_stats`` for many episodes, vectorised over episodes of equal length."""
+    out: list[dict | None] = [None] * len(episodes)
+    by_length: dict[int, list[int]] = {}
+    for i, columns in enumerate(episodes):
+        by_length.setdefault(len(next(iter(columns.values()))), []).append(i)
+    for length, members in by_length.items():
+        if length < 2:
+            for i in members:
+                out[i] = episode_stats(episodes[i], features)
+            continue
+        for i in members:
+            out[i] = {}
+        for key, spec in features.items():
+            if key not in episodes[members[0]] or spec["dtype"] in ("string", "language"):
+                continue
+            if spec["dtype"] in ("image", "video"):
+                raise ValueError(f"{key}: image stats need lerobot's compute_episode_stats")
+            stacked = np.stack([np.asarray(episodes[i][key]) for i in members])
+            batched = _batched_feature_stats(stacked)
+            for j, i in enumerate(members):
+                values = np.asarray(episodes[i][key])
+                out[i][key] = batched[j] if batched is not None else feature_stats(values)
+    return out

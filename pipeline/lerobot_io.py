@@ -24,7 +24,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from pipeline.episode_stats import episode_stats
+from pipeline.episode_stats import many_episode_stats
 
 DEFAULT_KEYS = ("timestamp", "frame_index", "episode_index", "index", "task_index")
 
@@ -138,19 +138,11 @@ class StateDatasetWriter:
         bytes_per_frame = sum(_feature_bytes(spec) for spec in meta.features.values())
         frames_per_file = max(1, int(meta.data_files_size_in_mb * 1024**2 / bytes_per_frame))
 
-        chunk, file, start_of_file = 0, 0, 0
-        pending: list[pa.Table] = []  # the current data file's episodes, written in one go
-        all_stats = []
-        total = 0
+        all_columns, total = [], 0
         for episode_index, (arrays, task) in enumerate(self._episodes):
             length = len(next(iter(arrays.values())))
-            if pending and total - start_of_file + length > frames_per_file:
-                self._write_data_file(chunk, file, pending, schema)
-                pending = []
-                chunk, file = lr["next_file"](chunk, file, meta.chunks_size)
-                start_of_file = total
             frame_index = np.arange(length, dtype=np.int64)
-            columns = {
+            all_columns.append({
                 **arrays,
                 # float64 like the stock writer's python floats (matters for the stats)
                 "timestamp": frame_index / meta.fps,
@@ -158,9 +150,22 @@ class StateDatasetWriter:
                 "episode_index": np.full(length, episode_index, dtype=np.int64),
                 "index": np.arange(total, total + length, dtype=np.int64),
                 "task_index": np.full(length, task_index[task], dtype=np.int64),
-            }
-            stats = episode_stats(columns, meta.features)
-            all_stats.append(stats)
+            })
+            total += length
+        all_stats = many_episode_stats(all_columns, meta.features)
+
+        chunk, file, start_of_file = 0, 0, 0
+        pending: list[pa.Table] = []  # the current data file's episodes, written in one go
+        total = 0
+        for episode_index, ((_, task), columns, stats) in enumerate(
+            zip(self._episodes, all_columns, all_stats, strict=True)
+        ):
+            length = len(columns["index"])
+            if pending and total - start_of_file + length > frames_per_file:
+                self._write_data_file(chunk, file, pending, schema)
+                pending = []
+                chunk, file = lr["next_file"](chunk, file, meta.chunks_size)
+                start_of_file = total
             pending.append(
                 pa.Table.from_arrays(
                     [_arrow_column(columns[f.name], f.type) for f in schema], schema=schema

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from pipeline.config import PipelineConfig
-from pipeline.lineage import is_complete, version_dir
+from pipeline.lineage import complete_versions, is_complete, version_dir
 
 RESULTS_FILE = "wtl_results.json"
 ORDER = ("bc", "mil", "mil_maml", "wtl_trial", "wtl", "bc_sac", "expert")
@@ -21,15 +21,28 @@ LABELS = {
 }
 
 
-def collect_results(config: PipelineConfig, out: Path) -> dict:
-    """Merge the results files of every finished evaluate-type stage of ``config``."""
+def collect_results(config: PipelineConfig, out: Path, notes: list[str] | None = None) -> dict:
+    """Merge the results files of the evaluate-type stages of ``config``.
+
+    Uses each stage's current version; where that is not materialised but an older version
+    is, uses the newest one and adds a line saying so to ``notes``.
+    """
     from pipeline.runner import stage_versions
 
     merged: dict = {}
     for name, facts in stage_versions(config).items():
         path = version_dir(Path(out), name, facts["version"])
+        if not is_complete(path):
+            older = [p for p, _ in complete_versions(Path(out), name)
+                     if (p / "meta" / RESULTS_FILE).is_file()]
+            if not older:
+                continue
+            path = older[0]
+            if notes is not None:
+                notes.append(f"{name}: showing version {path.name}, not the current "
+                             f"{facts['version']} (stale; `wtl status` says why)")
         results = path / "meta" / RESULTS_FILE
-        if is_complete(path) and results.is_file():
+        if results.is_file():
             for key, value in json.loads(results.read_text()).items():
                 if key == "curves":
                     merged.setdefault("curves", {}).update(value)

@@ -95,3 +95,22 @@ def test_rollouts_dataset_has_every_episode_labelled(smoke_pipeline):
         bank.columns["policy_seed"][trials], bank.columns["policy_seed"][retrials]
     )
     np.testing.assert_allclose(bank.columns["episode_return"], bank.returns, rtol=1e-5)
+
+
+def test_retrial_batches_imitate_another_demo_of_the_trials_task(smoke_pipeline):
+    from pipeline.meta_batches import RetrialSampler
+    from policies.factory import make_policy
+
+    _, _, paths = smoke_pipeline
+    demos = load_episode_bank(paths["reacher_demos"], ("task_id",))
+    trials = load_episode_bank(
+        paths["reacher_trials"], ("task_id", "cond_episode_index", "policy_seed")
+    )
+    config = make_policy("wtl", 12, 2).config
+    sampler = RetrialSampler(demos, trials, config, policy_seed=0)
+    batch = sampler.sample(128, np.random.default_rng(0))
+    cond, target = batch["_cond_episode"], batch["_target_episode"]
+    assert (cond != target).all()  # eq. 3: the test demo is not the conditioning demo
+    assert (demos.columns["task_id"][cond] == demos.columns["task_id"][target]).all()
+    assert batch["trial.observation.state"].shape[1] == trials.states.shape[1]
+    assert batch["trial.reward"].shape == batch["trial.mask"].shape

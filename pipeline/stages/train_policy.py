@@ -30,6 +30,7 @@ class TrainParams:
     steps: int = 2000
     batch_tasks: int = 100
     lr: float = 1e-3
+    lr_schedule: str = "constant"  # constant | cosine (decays to 0 over the run)
     seeds: list[int] = field(default_factory=lambda: [0])
     snapshots: int = 5  # evenly spaced checkpoints for the learning curve (0: final only)
     log_every: int = 50
@@ -58,6 +59,8 @@ def _dataset_stats(root: Path) -> dict:
 
 
 def train(params: TrainParams, ctx, make_sampler, state_dim: int, action_dim: int, stats: dict):
+    if params.lr_schedule not in ("constant", "cosine"):
+        raise ValueError(f"lr_schedule: {params.lr_schedule!r} not one of constant, cosine")
     device = resolve_device(params.device)
     bar = ctx.progress(params.steps * len(params.seeds), f"{params.policy} train", unit="step")
     summary = {"policy": params.policy, "device": device, "seeds": {}}
@@ -75,6 +78,10 @@ def train(params: TrainParams, ctx, make_sampler, state_dim: int, action_dim: in
         )
         sampler = make_sampler(policy.config, seed)
         optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
+        schedule = (
+            torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, params.steps)
+            if params.lr_schedule == "cosine" else None
+        )
         out = seed_dir(ctx.output, seed)
         out.mkdir(parents=True)
         keep = set(snapshot_steps(params.steps, params.snapshots))
@@ -93,6 +100,8 @@ def train(params: TrainParams, ctx, make_sampler, state_dim: int, action_dim: in
             loss.backward()
             torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
             optimizer.step()
+            if schedule is not None:
+                schedule.step()
             window.append(float(loss.detach()))
             if step % params.log_every == 0 or step == params.steps:
                 elapsed = time.perf_counter() - started
