@@ -29,14 +29,24 @@ def synthetic_banks(n_tasks: int = 2000, horizon: int = 50):
             states=rng.standard_normal((episodes, horizon, 12)).astype(np.float32),
             actions=rng.uniform(-1, 1, (episodes, horizon, 2)).astype(np.float32),
             rewards=-rng.random((episodes, horizon)).astype(np.float32),
-            lengths=np.full(episodes, horizon), success=np.zeros(episodes, bool),
-            columns=columns, tasks=tasks, header={},
+            lengths=np.full(episodes, horizon),
+            success=np.zeros(episodes, bool),
+            columns=columns,
+            tasks=tasks,
+            header={},
         )
 
     tasks = [TaskRecord(i, "meta_train", {}, "", [2 * i, 2 * i + 1]) for i in range(n_tasks)]
     demos = bank(n, {"task_id": np.repeat(np.arange(n_tasks), 2)}, tasks)
-    trials = bank(n_tasks, {"task_id": np.arange(n_tasks), "policy_seed": np.zeros(n_tasks),
-                            "cond_episode_index": 2 * np.arange(n_tasks)}, tasks)
+    trials = bank(
+        n_tasks,
+        {
+            "task_id": np.arange(n_tasks),
+            "policy_seed": np.zeros(n_tasks),
+            "cond_episode_index": 2 * np.arange(n_tasks),
+        },
+        tasks,
+    )
     return demos, trials
 
 
@@ -47,19 +57,23 @@ def main() -> None:
     parser.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu")
     args = parser.parse_args()
     demos, trials = synthetic_banks()
-    print(f"device {args.device}, torch threads {torch.get_num_threads()}, "
-          f"batch {args.batch_tasks} tasks x 40 steps")
+    print(
+        f"device {args.device}, torch threads {torch.get_num_threads()}, "
+        f"batch {args.batch_tasks} tasks x 40 steps"
+    )
     for method in ("bc", "mil", "wtl_trial", "wtl"):
         policy = make_policy(method, 12, 2, device=args.device)
-        sampler = (RetrialSampler(demos, trials, policy.config, 0) if method == "wtl"
-                   else ImitationSampler(demos, policy.config))
+        sampler = (
+            RetrialSampler(demos, trials, policy.config, 0)
+            if method == "wtl"
+            else ImitationSampler(demos, policy.config)
+        )
         optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
         rng = np.random.default_rng(0)
 
-        def step():
+        def step(policy=policy, sampler=sampler, optimizer=optimizer, rng=rng):
             raw = sampler.sample(args.batch_tasks, rng)
-            batch = to_tensors({k: v for k, v in raw.items() if not k.startswith("_")},
-                               args.device)
+            batch = to_tensors({k: v for k, v in raw.items() if not k.startswith("_")}, args.device)
             loss, _ = policy(batch)
             optimizer.zero_grad()
             loss.backward()

@@ -123,7 +123,9 @@ def _batched_feature_stats(values: np.ndarray) -> list[dict[str, np.ndarray]] | 
     bins = np.sort(np.where(inside, bins, NUM_BINS + 1), axis=1)  # outside ones sort last
     valid = inside.sum(axis=1)
     out = {
-        "min": low, "max": high, "mean": mean,
+        "min": low,
+        "max": high,
+        "mean": mean,
         "std": np.sqrt(np.maximum(0, mean_sq - mean**2)),
     }
     for q in QUANTILES:

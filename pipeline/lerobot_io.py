@@ -142,15 +142,17 @@ class StateDatasetWriter:
         for episode_index, (arrays, task) in enumerate(self._episodes):
             length = len(next(iter(arrays.values())))
             frame_index = np.arange(length, dtype=np.int64)
-            all_columns.append({
-                **arrays,
-                # float64 like the stock writer's python floats (matters for the stats)
-                "timestamp": frame_index / meta.fps,
-                "frame_index": frame_index,
-                "episode_index": np.full(length, episode_index, dtype=np.int64),
-                "index": np.arange(total, total + length, dtype=np.int64),
-                "task_index": np.full(length, task_index[task], dtype=np.int64),
-            })
+            all_columns.append(
+                {
+                    **arrays,
+                    # float64 like the stock writer's python floats (matters for the stats)
+                    "timestamp": frame_index / meta.fps,
+                    "frame_index": frame_index,
+                    "episode_index": np.full(length, episode_index, dtype=np.int64),
+                    "index": np.arange(total, total + length, dtype=np.int64),
+                    "task_index": np.full(length, task_index[task], dtype=np.int64),
+                }
+            )
             total += length
         all_stats = many_episode_stats(all_columns, meta.features)
 

@@ -33,14 +33,19 @@ def collect_results(config: PipelineConfig, out: Path, notes: list[str] | None =
     for name, facts in stage_versions(config).items():
         path = version_dir(Path(out), name, facts["version"])
         if not is_complete(path):
-            older = [p for p, _ in complete_versions(Path(out), name)
-                     if (p / "meta" / RESULTS_FILE).is_file()]
+            older = [
+                p
+                for p, _ in complete_versions(Path(out), name)
+                if (p / "meta" / RESULTS_FILE).is_file()
+            ]
             if not older:
                 continue
             path = older[0]
             if notes is not None:
-                notes.append(f"{name}: showing version {path.name}, not the current "
-                             f"{facts['version']} (stale; `wtl status` says why)")
+                notes.append(
+                    f"{name}: showing version {path.name}, not the current "
+                    f"{facts['version']} (stale; `wtl status` says why)"
+                )
         results = path / "meta" / RESULTS_FILE
         if results.is_file():
             for key, value in json.loads(results.read_text()).items():

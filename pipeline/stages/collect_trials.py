@@ -55,10 +55,10 @@ def collect_trials(params: TrialsParams, ctx) -> None:
         raise ValueError(f"collect_trials.splits: no tasks in {params.splits}")
     # conditioning demos: per (policy seed, task, trial), one of the task's demos at random
     jobs = [
-        (s, t, l, int(rng.choice(t.episodes)))
+        (s, t, trial, int(rng.choice(t.episodes)))
         for s in policies
         for t in tasks
-        for l in range(params.trials_per_task)
+        for trial in range(params.trials_per_task)
     ]
     cond = np.array([j[3] for j in jobs])
     conditioning = Demos(

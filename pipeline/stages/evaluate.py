@@ -43,7 +43,8 @@ ROLLOUT_DOCS = {
     "phase": f"{', '.join(f'{i} = {p}' for i, p in enumerate(PHASES))}",
     "policy_seed": "training seed of the evaluated policy (-1: the expert)",
     "cond_episode_index": "the demonstration (episode of the demos dataset) conditioned on",
-    "trial_episode_index": "for re-trials: the episode of this dataset that was the trial (-1: none)",
+    "trial_episode_index": "for re-trials: the episode of this dataset that was the trial "
+    "(-1: none)",
     "episode_return": "the whole episode's return",
 }
 

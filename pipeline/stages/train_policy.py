@@ -80,7 +80,8 @@ def train(params: TrainParams, ctx, make_sampler, state_dim: int, action_dim: in
         optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
         schedule = (
             torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, params.steps)
-            if params.lr_schedule == "cosine" else None
+            if params.lr_schedule == "cosine"
+            else None
         )
         out = seed_dir(ctx.output, seed)
         out.mkdir(parents=True)
