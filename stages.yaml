@@ -41,7 +41,7 @@ stages:
     description: pi_I's trials on every meta-train task, one per task and pi_I seed
     deps: {demos: reacher_demos, trial_policy: reacher_wtl_trial}
     params:
-      trials_per_task: 1
+      trials_per_task: 2    # the paper uses 1; 2 halves pi_II's over-fitting to its trials here
       seed: 0
 
   reacher_wtl:
@@ -49,8 +49,8 @@ stages:
     description: WTL Phase II policy pi_II, conditioned on the demo, the trial and its rewards
     deps: {demos: reacher_demos, trials: reacher_trials}
     # pi_II learns to read the reversal from the trial only after a plateau (about 2,000
-    # steps at lr 1e-3), so it trains longer than the others
-    params: {<<: *train, policy: wtl, steps: 6000}
+    # steps), so it trains longer than the others, with a cosine-decayed lr
+    params: {<<: *train, policy: wtl, steps: 7000, lr: 0.002, lr_schedule: cosine}
 
   reacher_eval:
     fn: evaluate
