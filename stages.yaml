@@ -50,7 +50,8 @@ stages:
     deps: {demos: reacher_demos, trials: reacher_trials}
     # pi_II learns to read the reversal from the trial only after a plateau (about 2,000
     # steps), so it trains longer than the others, with a cosine-decayed lr
-    params: {<<: *train, policy: wtl, steps: 7000, lr: 0.002, lr_schedule: cosine}
+    # lr chosen on the meta_val tasks (benchmarks/reacher_retrial_lr_sweep.py, docs/reacher.md)
+    params: {<<: *train, policy: wtl, steps: 7000, lr: 0.006, lr_schedule: cosine}
 
   reacher_eval:
     fn: evaluate
