@@ -42,7 +42,8 @@ def test_trials_dataset_knows_its_task_demo_and_rewards(smoke_pipeline):
     dataset = LeRobotDataset("wtl/reacher_trials", root=trials_root)
     n_train = config.stages["reacher_demos"].params["n_train_tasks"]
     n_seeds = len(config.stages["reacher_wtl_trial"].params["seeds"])
-    assert dataset.num_episodes == n_train * n_seeds
+    per_task = config.stages["reacher_trials"].params["trials_per_task"]
+    assert dataset.num_episodes == n_train * n_seeds * per_task
     header, tasks = read_tasks(trials_root)
     assert header["conditioned_on"]["stage"] == "reacher_demos"
     assert header["conditioned_on"]["version"] == paths["reacher_demos"].name
