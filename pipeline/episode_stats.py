@@ -90,12 +90,8 @@ def _edge(i: np.ndarray, start: np.ndarray, step: np.ndarray, stop: np.ndarray) 
     return np.where(i >= NUM_BINS, stop, values)
 
 
-def _batched_feature_stats(values: np.ndarray) -> list[dict[str, np.ndarray]] | None:
-    """``feature_stats`` for E episodes of equal length at once: values (E, T) or (E, T, D).
-
-    Returns None when the bin search does not settle in a few passes (pathological ranges);
-    the caller then falls back to the per-episode code.
-    """
+def _batched_feature_stats(values: np.ndarray) -> list[dict[str, np.ndarray]]:
+    """``feature_stats`` for E episodes of equal length at once: values (E, T) or (E, T, D)."""
     keep_1d = values.ndim == 2
     x = values[..., None] if keep_1d else values.reshape(*values.shape[:2], -1)
     x = x.astype(np.result_type(x.dtype, np.float32), copy=False)
@@ -106,18 +102,19 @@ def _batched_feature_stats(values: np.ndarray) -> list[dict[str, np.ndarray]] | 
     start, stop = low - 1e-10, high + 1e-10
     step = (stop - start) / NUM_BINS
     s, st, e = start[:, None], step[:, None], stop[:, None]  # broadcast over time
-    with np.errstate(divide="ignore", invalid="ignore"):
-        guess = np.floor((x - s) / st)
-    guess = np.where(np.isfinite(guess), guess, NUM_BINS)
-    bins = np.clip(guess, -1, NUM_BINS).astype(np.int64)
-    for _ in range(6):  # settle on the largest b with edge(b) <= x (searchsorted 'right' - 1)
-        up = (bins < NUM_BINS) & (_edge(np.clip(bins + 1, 0, NUM_BINS), s, st, e) <= x)
-        down = (bins >= 0) & (_edge(np.clip(bins, 0, NUM_BINS), s, st, e) > x)
-        if not up.any() and not down.any():
+    # np.histogram's bin of x: the largest b with edge(b) <= x (searchsorted 'right' - 1).
+    # Bisection on the computed edges: exact even where rounding makes runs of equal edges.
+    lo = np.full(x.shape, -1, dtype=np.int64)  # edge(lo) <= x, or lo = -1
+    hi = np.full(x.shape, NUM_BINS + 1, dtype=np.int64)  # edge(hi) > x, or past the end
+    while True:
+        open_ = hi - lo > 1
+        if not open_.any():
             break
-        bins = bins + up - down
-    else:
-        return None
+        mid = (lo + hi) // 2
+        below = _edge(np.clip(mid, 0, NUM_BINS), s, st, e) <= x
+        lo = np.where(open_ & below, mid, lo)
+        hi = np.where(open_ & ~below, mid, hi)
+    bins = lo
     inside = (x >= s) & (x <= e)
     bins = np.where(bins == NUM_BINS, NUM_BINS - 1, bins)
     bins = np.sort(np.where(inside, bins, NUM_BINS + 1), axis=1)  # outside ones sort last
@@ -175,8 +172,6 @@ def many_episode_stats(episodes: list[dict[str, np.ndarray]], features: dict) ->
             if spec["dtype"] in ("image", "video"):
                 raise ValueError(f"{key}: image stats need lerobot's compute_episode_stats")
             stacked = np.stack([np.asarray(episodes[i][key]) for i in members])
-            batched = _batched_feature_stats(stacked)
-            for j, i in enumerate(members):
-                values = np.asarray(episodes[i][key])
-                out[i][key] = batched[j] if batched is not None else feature_stats(values)
+            for i, stats in zip(members, _batched_feature_stats(stacked), strict=True):
+                out[i][key] = stats
     return out
