@@ -73,7 +73,7 @@ def main() -> None:
 
         def step(policy=policy, sampler=sampler, optimizer=optimizer, rng=rng):
             raw = sampler.sample(args.batch_tasks, rng)
-            batch = to_tensors({k: v for k, v in raw.items() if not k.startswith("_")}, args.device)
+            batch = to_tensors(raw, args.device)
             loss, _ = policy(batch)
             optimizer.zero_grad()
             loss.backward()

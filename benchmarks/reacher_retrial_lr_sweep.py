@@ -58,7 +58,7 @@ def main() -> None:
         schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, params["steps"])
         for _ in range(params["steps"]):
             raw = sampler.sample(params["batch_tasks"], rng)
-            loss, _ = policy(to_tensors({k: v for k, v in raw.items() if k[0] != "_"}, "cpu"))
+            loss, _ = policy(to_tensors(raw, "cpu"))
             optimizer.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)

@@ -107,7 +107,7 @@ def load_eval_policies(cfg: EvalCommandConfig) -> tuple[str, dict[int, dict]]:
 
 
 def _check_features(policies: dict[int, dict], demos: Demos, where: str) -> None:
-    state_dim, action_dim = demos.states.shape[-1], None
+    state_dim = demos.states.shape[-1]
     for seed, by_method in policies.items():
         for method, policy in by_method.items():
             if policy.config.state_dim != state_dim:
@@ -115,7 +115,6 @@ def _check_features(policies: dict[int, dict], demos: Demos, where: str) -> None
                     f"{where}: observation.state has {state_dim} dims but the {method} policy "
                     f"(seed {seed}) takes {policy.config.state_dim}"
                 )
-    del action_dim
 
 
 def make_demos(cfg: EvalCommandConfig, suite, envs) -> Demos:
@@ -212,20 +211,19 @@ def record_videos(cfg, suite, demos, policies, results, method, out: Path) -> di
     import gymnasium as gym
     from lerobot.utils.io_utils import write_video
 
-    from pipeline.meta_test import _pad, policy_act_fn
-    from pipeline.rollout import episode_seed
+    from pipeline.meta_test import final_episode_seed, pad_episodes, policy_act_fn
 
     seed = min(policies)
     env = gym.make(suite.env_id, render_mode="rgb_array")
     video_dir = out / "videos"
     video_dir.mkdir(exist_ok=True)
-    trials = _pad(results[seed].episodes["wtl_trial"]) if method == "wtl" else None
+    trials = pad_episodes(results[seed].episodes["wtl_trial"]) if method == "wtl" else None
     paths: dict[int, list] = {}
     for i in range(min(cfg.eval.videos, len(demos))):
         act = policy_act_fn(policies[seed][method], demos, np.array([i]), trials, sample=False)
         task = suite.task_from_facts(demos.facts[i])
         obs, _ = env.reset(
-            seed=episode_seed(cfg.seed, int(demos.task_ids[i]), 1), options={"task": task}
+            seed=final_episode_seed(cfg.seed, demos.task_ids[i]), options={"task": task}
         )
         frames = [env.render()]
         for t in range(suite.max_steps):

@@ -204,6 +204,11 @@ class StateDatasetWriter:
             w.write_table(pa.concat_tables(tables))
 
 
+def constant_column(value, length: int, dtype) -> np.ndarray:
+    """A (length, 1) per-frame column holding one value (task ids, seeds, returns...)."""
+    return np.full((length, 1), value, dtype=dtype)
+
+
 def _fresh_root(root: Path) -> Path:
     """LeRobot refuses to create into an existing dir; the runner hands us an empty one."""
     root = Path(root)

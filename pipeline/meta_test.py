@@ -66,7 +66,8 @@ class MetaTestResult:
         return np.array([e.success for e in self.episodes[method]])
 
 
-def _pad(episodes: Sequence[Episode]) -> dict[str, np.ndarray]:
+def pad_episodes(episodes: Sequence[Episode]) -> dict[str, np.ndarray]:
+    """Episodes as padded arrays (states, actions, rewards, lengths, success)."""
     lengths = np.array([e.length for e in episodes])
     horizon = int(lengths.max())
 
@@ -83,6 +84,11 @@ def _pad(episodes: Sequence[Episode]) -> dict[str, np.ndarray]:
         "lengths": lengths,
         "success": np.array([e.success for e in episodes]),
     }
+
+
+def final_episode_seed(seed: int, task_id: int) -> int:
+    """The reset seed of a task's final episode (BC, MIL, expert, WTL re-trial) in Algorithm 2."""
+    return episode_seed(seed, int(task_id), 1)
 
 
 def policy_act_fn(
@@ -136,7 +142,7 @@ def run_meta_test(
     if "wtl" in policies and "wtl_trial" not in policies:
         raise ValueError("the re-trial policy (wtl) needs the trial policy (wtl_trial)")
     tasks = [suite.task_from_facts(f) for f in demos.facts]
-    final_seeds = [episode_seed(seed, int(t), 1) for t in demos.task_ids]
+    final_seeds = [final_episode_seed(seed, t) for t in demos.task_ids]
     trial_seeds = [episode_seed(seed, int(t), 2) for t in demos.task_ids]
     result = MetaTestResult()
     torch.manual_seed(seed)
@@ -163,7 +169,7 @@ def run_meta_test(
             trial_seeds,
         )
     if "wtl" in policies:
-        trials = _pad(result.episodes["wtl_trial"])
+        trials = pad_episodes(result.episodes["wtl_trial"])
         run("wtl", lambda index: policy_act_fn(policies["wtl"], demos, index, trials), final_seeds)
     return result
 
@@ -179,7 +185,7 @@ def record_demos(suite: Suite, envs, facts: list[dict], task_ids: np.ndarray, se
         [episode_seed(seed, int(t), 0) for t in task_ids],
         suite.max_steps,
     )
-    padded = _pad(episodes)
+    padded = pad_episodes(episodes)
     return Demos(
         list(facts),
         np.asarray(task_ids),

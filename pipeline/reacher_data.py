@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from env.reacher import ACT_DIM, OBS_DIM
+from pipeline.lerobot_io import constant_column
 from pipeline.rollout import Episode
 from pipeline.tasks import SPLITS, TaskRecord
 
@@ -63,21 +64,17 @@ FEATURE_DOCS = {
 def episode_frames(episode: Episode, task: TaskRecord, k: int, **extra) -> dict[str, np.ndarray]:
     """One episode as per-frame arrays for ``StateDatasetWriter.add_episode``."""
     n = episode.length
-
-    def column(value, dtype) -> np.ndarray:
-        return np.full((n, 1), value, dtype=dtype)
-
     frames = {
         "observation.state": episode.observations.astype(np.float32),
         "action": episode.actions.astype(np.float32),
         "next.reward": episode.rewards.astype(np.float32)[:, None],
         "next.done": episode.dones[:, None],
         "next.success": episode.successes[:, None],
-        "task_id": column(task.task_id, np.int64),
-        "split": column(SPLITS.index(task.split), np.int64),
-        "target_index": column(task.facts["target"], np.int64),
+        "task_id": constant_column(task.task_id, n, np.int64),
+        "split": constant_column(SPLITS.index(task.split), n, np.int64),
+        "target_index": constant_column(task.facts["target"], n, np.int64),
         "reversed": np.tile(np.asarray(task.facts["reversed"], dtype=bool), (n, 1)),
-        "episode_in_task": column(k, np.int64),
+        "episode_in_task": constant_column(k, n, np.int64),
     }
     for key, value in extra.items():
         frames[key] = value

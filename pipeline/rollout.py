@@ -9,7 +9,7 @@ truncated) stop recording; the batch goes on until every episode has ended.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -25,7 +25,6 @@ class Episode:
     rewards: np.ndarray  # (T,)
     successes: np.ndarray  # (T,) info["is_success"] after each step
     terminated: bool
-    infos: list[dict[str, Any]] = field(default_factory=list)  # per-step infos, if kept
 
     @property
     def length(self) -> int:
@@ -52,7 +51,6 @@ def rollout(
     tasks: Sequence[Any],
     seeds: Sequence[int],
     max_steps: int,
-    keep_infos: Sequence[str] = (),
 ) -> list[Episode]:
     """Run one episode per sub-env of ``envs`` (a gymnasium VectorEnv) with ``act``."""
     n = envs.num_envs
@@ -61,7 +59,6 @@ def rollout(
     envs.set_attr("task", list(tasks))
     obs, _ = envs.reset(seed=[int(s) for s in seeds])
     observations, actions, rewards, successes = [], [], [], []
-    info_rows: list[dict[str, np.ndarray]] = []
     alive = np.ones(n, dtype=bool)
     length = np.full(n, max_steps)
     terminated_any = np.zeros(n, dtype=bool)
@@ -72,7 +69,6 @@ def rollout(
         obs, reward, terminated, truncated, info = envs.step(action)
         rewards.append(reward)
         successes.append(np.asarray(info.get("is_success", np.zeros(n, dtype=bool)), dtype=bool))
-        info_rows.append({k: np.asarray(info[k]) for k in keep_infos if k in info})
         ended = alive & (terminated | truncated)
         length[ended] = t + 1
         terminated_any |= ended & terminated
@@ -83,7 +79,6 @@ def rollout(
     episodes = []
     for i in range(n):
         steps = int(length[i])
-        infos = [{k: row[k][i] for k in row} for row in info_rows[:steps]] if keep_infos else []
         episodes.append(
             Episode(
                 observations=stacked[0][i, :steps],
@@ -91,7 +86,6 @@ def rollout(
                 rewards=stacked[2][i, :steps],
                 successes=stacked[3][i, :steps],
                 terminated=bool(terminated_any[i]),
-                infos=infos,
             )
         )
     return episodes

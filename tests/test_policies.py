@@ -155,7 +155,5 @@ def test_imitation_target_demo_differs_from_the_conditioning_demo(smoke_demos):
         batch["demo.observation.state"][:, 0], bank.states[cond, bank.lengths[cond] - 1]
     )
     assert batch["observation.state"].shape == (256, 40, 12)
-    loss, _ = make_policy("mil", 12, 2, STATS)(
-        to_tensors({k: v for k, v in batch.items() if not k.startswith("_")}, "cpu")
-    )
+    loss, _ = make_policy("mil", 12, 2, STATS)(to_tensors(batch, "cpu"))
     assert torch.isfinite(loss)

@@ -9,7 +9,7 @@ import numpy as np
 from data_cards import render_card
 from pipeline.checkpoints import load_seeds
 from pipeline.episode_bank import load_episode_bank
-from pipeline.lerobot_io import StateDatasetWriter
+from pipeline.lerobot_io import StateDatasetWriter, constant_column
 from pipeline.meta_test import Demos, policy_act_fn
 from pipeline.registry import stage
 from pipeline.rollout import episode_seed, make_vector_env, rollout_in_batches
@@ -38,10 +38,6 @@ class TrialsParams:
     batch_envs: int = 100
     device: str = "cpu"
     seed: int = 0
-
-
-def _column(value, n, dtype) -> np.ndarray:
-    return np.full((n, 1), value, dtype=dtype)
 
 
 @stage("collect_trials", params=TrialsParams, output="dataset", inputs=("demos", "trial_policy"))
@@ -99,10 +95,10 @@ def collect_trials(params: TrialsParams, ctx) -> None:
                 episode,
                 task,
                 trial,
-                cond_episode_index=_column(cond_episode, n, np.int64),
-                policy_seed=_column(policy_seed, n, np.int64),
-                trial_index=_column(trial, n, np.int64),
-                episode_return=_column(episode.ret, n, np.float32),
+                cond_episode_index=constant_column(cond_episode, n, np.int64),
+                policy_seed=constant_column(policy_seed, n, np.int64),
+                trial_index=constant_column(trial, n, np.int64),
+                episode_return=constant_column(episode.ret, n, np.float32),
             ),
             task.description,
         )

@@ -15,7 +15,7 @@ import numpy as np
 from data_cards import render_card
 from pipeline.checkpoints import load_seeds, seed_paths, snapshot_paths
 from pipeline.episode_bank import load_episode_bank
-from pipeline.lerobot_io import StateDatasetWriter
+from pipeline.lerobot_io import StateDatasetWriter, constant_column
 from pipeline.meta_test import METHODS, PHASE_OF, PHASES, Demos, run_meta_test, summary
 from pipeline.plots import learning_curve_plot
 from pipeline.registry import stage
@@ -177,8 +177,8 @@ def evaluate(params: EvaluateParams, ctx) -> None:
                 episode,
                 records[task_id],
                 0,
-                **{k: np.full((n, 1), v, dtype=np.int64) for k, v in extra.items()},
-                episode_return=np.full((n, 1), episode.ret, dtype=np.float32),
+                **{k: constant_column(v, n, np.int64) for k, v in extra.items()},
+                episode_return=constant_column(episode.ret, n, np.float32),
             )
             records[task_id].episodes.append(writer.num_episodes)
             writer.add_episode(frames, records[task_id].description)

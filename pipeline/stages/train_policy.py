@@ -88,14 +88,7 @@ def train(params: TrainParams, ctx, make_sampler, state_dim: int, action_dim: in
         keep = set(snapshot_steps(params.steps, params.snapshots))
         log_rows, started, window = [], time.perf_counter(), []
         for step in range(1, params.steps + 1):
-            batch = to_tensors(
-                {
-                    k: v
-                    for k, v in sampler.sample(params.batch_tasks, rng).items()
-                    if not k.startswith("_")
-                },
-                device,
-            )
+            batch = to_tensors(sampler.sample(params.batch_tasks, rng), device)
             loss, _ = policy(batch)
             optimizer.zero_grad()
             loss.backward()

@@ -83,8 +83,12 @@ def trial_context(
 
 
 def to_tensors(batch: dict[str, np.ndarray], device: str | torch.device) -> dict[str, Tensor]:
+    """Model inputs as tensors; keys starting with ``_`` (samplers' bookkeeping, e.g. which
+    episodes were drawn) are not model inputs and are left out."""
     out = {}
     for key, value in batch.items():
+        if key.startswith("_"):
+            continue
         value = np.asarray(value)
         dtype = torch.bool if value.dtype == bool else torch.float32
         out[key] = torch.as_tensor(value, dtype=dtype, device=device)
