@@ -1,0 +1,270 @@
+"""The gripper environment of Watch-Try-Learn (paper appendix A), in MuJoCo with gymnasium.
+
+A free-floating two-finger gripper above a table with two kitchenware objects (one per half)
+and a panel with a red and a blue button. The gripper follows a mocap target through a weld
+(Meta-World style); the action is the commanded pose, approached at most ``max_speed``.
+
+| Observation ("state", 25)         | index |
+| --------------------------------- | ----- |
+| gripper position (x, y, z)        | 0-2   |
+| gripper orientation (axis-angle)  | 3-5   |
+| finger opening (0 closed, 1 open) | 6     |
+| object 0 position, axis-angle     | 7-12  |
+| object 1 position, axis-angle     | 13-18 |
+| red button position               | 19-21 |
+| blue button position              | 22-24 |
+
+``obs_type="pixels_agent_pos"`` gives ``{"pixels": 220x300x3 uint8 from the scene camera,
+"agent_pos": the first 7 values}`` instead (LeRobot's gym env convention).
+
+Action (7): commanded gripper position (3), axis-angle orientation relative to fingers-down
+(3), finger opening in [0, 1] (1). 20 physics steps of 5 ms per action: 10 Hz, 50 steps = 5 s.
+
+Reward 1 and termination on success (``info["is_success"]``), else 0. ``info`` also carries
+``episode_facts`` (see ``env.gripper.outcomes``) for the failure analysis.
+
+Reset with ``options={"task": GripperTask(...)}`` (or set ``env.task``); the task's
+``arrangement`` picks its original (demonstration) layout or a swapped one drawn from the
+reset seed. ``options={"layout": Layout}`` forces an exact layout.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
+from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
+
+from env.gripper import outcomes
+from env.gripper.layout import Layout, gripper_start, original_layout, swapped_layout
+from env.gripper.objects import object_set
+from env.gripper.scene import EDGES, SCENE_XML, SceneIds, build_model
+from env.gripper.tasks import GripperTask
+
+MAX_EPISODE_STEPS = 50
+FRAME_SKIP = 20
+STATE_DIM = 25
+AGENT_POS_DIM = 7
+ACT_DIM = 7
+IMAGE_SIZE = (220, 300)  # height, width of the scene camera
+FINGER_RANGE = 0.06  # finger joint travel (m)
+WORKSPACE = np.array([[-0.38, -0.28, 0.01], [0.38, 0.28, 0.3]])  # commanded position limits
+OBS_TYPES = ("state", "pixels_agent_pos")
+
+
+def axis_angle(quat: np.ndarray) -> np.ndarray:
+    out = np.zeros(3)
+    mujoco.mju_quat2Vel(out, quat, 1.0)
+    return out
+
+
+def yaw_quat(yaw: float) -> np.ndarray:
+    return np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+
+
+class GripperEnv(MujocoEnv):
+    metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        task: GripperTask | dict | None = None,
+        obs_type: str = "state",
+        max_speed: float = 0.5,  # m/s of the commanded pose
+        max_turn: float = 6.0,  # rad/s
+        render_mode: str | None = None,
+        width: int = IMAGE_SIZE[1],
+        height: int = IMAGE_SIZE[0],
+    ):
+        if obs_type not in OBS_TYPES:
+            raise ValueError(f"GripperEnv obs_type {obs_type!r}: expected one of {OBS_TYPES}")
+        self.obs_type = obs_type
+        self.task = GripperTask.from_any(task) if task is not None else None
+        self._object_set = self.task.object_set if self.task is not None else 0
+        self.max_step = max_speed * FRAME_SKIP * 0.005
+        self.max_turn = max_turn * FRAME_SKIP * 0.005
+        MujocoEnv.__init__(
+            self,
+            str(SCENE_XML),
+            FRAME_SKIP,
+            observation_space=self._observation_space(obs_type, height, width),
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_name="scene",
+        )
+        low = np.concatenate([WORKSPACE[0], [-np.pi] * 3, [0.0]]).astype(np.float32)
+        high = np.concatenate([WORKSPACE[1], [np.pi] * 3, [1.0]]).astype(np.float32)
+        self.action_space = spaces.Box(low, high, dtype=np.float32)
+        self._bind()
+        self.layout: Layout | None = None
+        self.facts = outcomes.new_facts()
+
+    @staticmethod
+    def _observation_space(obs_type: str, height: int, width: int) -> spaces.Space:
+        state = spaces.Box(-np.inf, np.inf, shape=(STATE_DIM,), dtype=np.float64)
+        if obs_type == "state":
+            return state
+        return spaces.Dict(
+            {
+                "pixels": spaces.Box(0, 255, shape=(height, width, 3), dtype=np.uint8),
+                "agent_pos": spaces.Box(-np.inf, np.inf, shape=(AGENT_POS_DIM,), dtype=np.float64),
+            }
+        )
+
+    # -- model per object set --------------------------------------------------------------
+    def _initialize_simulation(self):
+        model = build_model(self._object_set)
+        return model, mujoco.MjData(model)
+
+    def _bind(self) -> None:
+        self.ids = SceneIds(self.model)
+        self._objects = object_set(self._object_set).objects
+        self._grasp_offset = np.array([[0.0, 0.0, o.grasp_height] for o in self._objects])
+
+    def _use_object_set(self, index: int) -> None:
+        if index == self._object_set:
+            return
+        self._object_set = index
+        self.model, self.data = self._initialize_simulation()
+        self._bind()
+        renderer = self.mujoco_renderer
+        renderer.close()
+        self.mujoco_renderer = MujocoRenderer(
+            self.model, self.data, None, self.width, self.height, 1000, None, "scene", None
+        )
+
+    # -- gymnasium API ---------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        options = options or {}
+        if "task" in options:
+            self.task = GripperTask.from_any(options["task"])
+        if self.task is None:
+            raise ValueError("GripperEnv.reset: no task; pass options={'task': GripperTask(...)}")
+        self._use_object_set(self.task.object_set)
+        self._forced_layout = options.get("layout")
+        return super().reset(seed=seed, options=options)
+
+    def reset_model(self):
+        task, rng, ids = self.task, self.np_random, self.ids
+        layout = self._forced_layout
+        if layout is None:
+            layout = original_layout(task.layout_seed)
+            if task.arrangement == "swapped":
+                layout = swapped_layout(layout, rng)
+        self.layout = layout
+        self.target = task.target()
+        qpos, qvel = self.init_qpos.copy(), np.zeros(self.model.nv)
+        start = gripper_start(rng)
+        g = ids.gripper_qpos
+        qpos[g : g + 3], qpos[g + 3 : g + 7] = start, (1.0, 0.0, 0.0, 0.0)
+        for i, adr in enumerate(ids.object_qpos):
+            qpos[adr : adr + 2], qpos[adr + 2] = layout.object_xy[i], 0.0005
+            qpos[adr + 3 : adr + 7] = yaw_quat(layout.object_yaw[i])
+        for adr in ids.finger_qpos:
+            qpos[adr] = FINGER_RANGE
+        self.data.mocap_pos[ids.target_mocap] = start
+        self.data.mocap_quat[ids.target_mocap] = (1.0, 0.0, 0.0, 0.0)
+        self.data.mocap_pos[ids.panel_mocap, :2] = layout.panel_xy
+        for i, mocap in enumerate(ids.button_mocaps):
+            self.data.mocap_pos[mocap, :2] = layout.button_xy[i]
+        self.data.ctrl[0] = FINGER_RANGE
+        self.set_state(qpos, qvel)
+        self._start_xy = self.data.xpos[ids.object_bodies, :2].copy()
+        self.facts = outcomes.new_facts()
+        self._update_facts()
+        return self._get_obs()
+
+    def _get_reset_info(self) -> dict[str, Any]:
+        return {
+            "task": self.task.to_dict(),
+            "arrangement": self.task.arrangement,
+            "layout": self.layout.to_dict(),
+            "target_slot": self.target.slot,
+            "is_success": False,
+            "episode_facts": self.facts.copy(),
+        }
+
+    def step(self, action):
+        action = np.asarray(action, dtype=np.float64)
+        data, ids = self.data, self.ids
+        mocap = ids.target_mocap
+        goal = np.clip(action[:3], WORKSPACE[0], WORKSPACE[1])
+        delta = goal - data.mocap_pos[mocap]
+        norm = np.sqrt(delta @ delta)
+        if norm > self.max_step:
+            delta *= self.max_step / norm
+        data.mocap_pos[mocap] += delta
+        self._turn_mocap(action[3:6])
+        data.ctrl[0] = np.clip(action[6], 0.0, 1.0) * FINGER_RANGE
+        mujoco.mj_step(self.model, data, nstep=self.frame_skip)
+        self._update_facts()
+        success = outcomes.is_success(self.task.family, self.target, self.facts)
+        info = {"is_success": success, "episode_facts": self.facts.copy()}
+        if self.render_mode == "human":
+            self.render()
+        return self._get_obs(), float(success), success, False, info
+
+    # -- internals -------------------------------------------------------------------------
+    def _turn_mocap(self, rotvec: np.ndarray) -> None:
+        """Rotate the mocap target toward ``rotvec`` (axis-angle), at most ``max_turn``."""
+        goal, current = np.zeros(4), self.data.mocap_quat[self.ids.target_mocap]
+        angle = np.sqrt(rotvec @ rotvec)
+        axis = rotvec / angle if angle > 1e-9 else np.array([0.0, 0.0, 1.0])
+        mujoco.mju_axisAngle2Quat(goal, axis, angle)
+        turn = np.zeros(3)
+        mujoco.mju_subQuat(turn, goal, current)  # goal = current * exp(turn)
+        size = np.sqrt(turn @ turn)
+        if size > self.max_turn:
+            turn *= self.max_turn / size
+        mujoco.mju_quatIntegrate(current, turn, 1.0)
+
+    def _update_facts(self) -> None:
+        data, ids, facts = self.data, self.ids, self.facts
+        tcp = data.xpos[ids.gripper_body]
+        objects = data.xpos[ids.object_bodies]
+        grasp_points = objects + self._grasp_offset
+        buttons = data.xpos[ids.button_bodies]
+        np.minimum(facts[outcomes.REACH_OBJECT], np.linalg.norm(grasp_points - tcp, axis=1),
+                   out=facts[outcomes.REACH_OBJECT])  # fmt: skip
+        np.minimum(facts[outcomes.REACH_BUTTON], np.linalg.norm(buttons - tcp, axis=1),
+                   out=facts[outcomes.REACH_BUTTON])  # fmt: skip
+        np.maximum(facts[outcomes.LIFTED], objects[:, 2], out=facts[outcomes.LIFTED])
+        if data.ncon == 0:
+            return
+        owner = ids.geom_owner[data.contact.geom[: data.ncon]]
+        pairs = set(zip(owner.min(axis=1).tolist(), owner.max(axis=1).tolist(), strict=True))
+        for i in range(2):
+            if (ids.GRIPPER, ids.BUTTON0 + i) in pairs:
+                facts[outcomes.PRESSED.start + i] = 1.0
+        if (ids.OBJECT0, ids.OBJECT1) in pairs:
+            moved = np.linalg.norm(objects[:, :2] - self._start_xy, axis=1)
+            if moved[0] != moved[1]:
+                facts[outcomes.SLID.start + int(moved[1] > moved[0])] = 1.0
+        for i in range(2):
+            if facts[outcomes.LIFTED.start + i] <= outcomes.PLACE_LIFT_HEIGHT:
+                continue
+            for e in range(len(EDGES)):
+                if (ids.OBJECT0 + i, ids.EDGE0 + e) in pairs:
+                    facts[outcomes.PLACED.start + i * len(EDGES) + e] = 1.0
+
+    def state(self) -> np.ndarray:
+        data, ids = self.data, self.ids
+        obs = np.empty(STATE_DIM)
+        g = ids.gripper_body
+        obs[0:3] = data.xpos[g]
+        obs[3:6] = axis_angle(data.xquat[g])
+        obs[6] = data.qpos[ids.finger_qpos[0]] / FINGER_RANGE
+        for i, body in enumerate(ids.object_bodies):
+            obs[7 + 6 * i : 10 + 6 * i] = data.xpos[body]
+            obs[10 + 6 * i : 13 + 6 * i] = axis_angle(data.xquat[body])
+        obs[19:25] = data.xpos[ids.button_bodies].ravel()
+        return obs
+
+    def _get_obs(self):
+        state = self.state()
+        if self.obs_type == "state":
+            return state
+        return {"pixels": self.mujoco_renderer.render("rgb_array"), "agent_pos": state[:7]}
