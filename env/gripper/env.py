@@ -46,6 +46,7 @@ from env.gripper.tasks import GripperTask
 
 MAX_EPISODE_STEPS = 50
 FRAME_SKIP = 20
+CONTACT_EVERY = 4  # physics steps between contact reads (20 ms)
 STATE_DIM = 25
 AGENT_POS_DIM = 7
 ACT_DIM = 7
@@ -59,6 +60,11 @@ def axis_angle(quat: np.ndarray) -> np.ndarray:
     out = np.zeros(3)
     mujoco.mju_quat2Vel(out, quat, 1.0)
     return out
+
+
+def pair(low: int, high: int) -> int:
+    """The code of a contact between geom owners ``low`` < ``high`` (see SceneIds)."""
+    return low * 16 + high
 
 
 def yaw_quat(yaw: float) -> np.ndarray:
@@ -174,7 +180,7 @@ class GripperEnv(MujocoEnv):
         self.set_state(qpos, qvel)
         self._start_xy = self.data.xpos[ids.object_bodies, :2].copy()
         self.facts = outcomes.new_facts()
-        self._update_facts()
+        self._update_facts(set())
         return self._get_obs()
 
     def _get_reset_info(self) -> dict[str, Any]:
@@ -199,8 +205,14 @@ class GripperEnv(MujocoEnv):
         data.mocap_pos[mocap] += delta
         self._turn_mocap(action[3:6])
         data.ctrl[0] = np.clip(action[6], 0.0, 1.0) * FINGER_RANGE
-        mujoco.mj_step(self.model, data, nstep=self.frame_skip)
-        self._update_facts()
+        # Contacts are read every few physics steps, not only at the end of the action: a
+        # pushed object can hit the other and bounce off within one 0.1 s action.
+        touching: set[int] = set()
+        for _ in range(self.frame_skip // CONTACT_EVERY):
+            mujoco.mj_step(self.model, data, nstep=CONTACT_EVERY)
+            if data.ncon:
+                touching.update(self._touching())
+        self._update_facts(touching)
         success = outcomes.is_success(self.task.family, self.target, self.facts)
         info = {"is_success": success, "episode_facts": self.facts.copy()}
         if self.render_mode == "human":
@@ -221,7 +233,12 @@ class GripperEnv(MujocoEnv):
             turn *= self.max_turn / size
         mujoco.mju_quatIntegrate(current, turn, 1.0)
 
-    def _update_facts(self) -> None:
+    def _touching(self) -> list[int]:
+        """Pair codes (``low * 16 + high`` of geom owner codes) of the current contacts."""
+        owner = self.ids.geom_owner[self.data.contact.geom[: self.data.ncon]]
+        return (owner.min(axis=1) * 16 + owner.max(axis=1)).tolist()
+
+    def _update_facts(self, touching: set[int]) -> None:
         data, ids, facts = self.data, self.ids, self.facts
         tcp = data.xpos[ids.gripper_body]
         objects = data.xpos[ids.object_bodies]
@@ -232,14 +249,12 @@ class GripperEnv(MujocoEnv):
         np.minimum(facts[outcomes.REACH_BUTTON], np.linalg.norm(buttons - tcp, axis=1),
                    out=facts[outcomes.REACH_BUTTON])  # fmt: skip
         np.maximum(facts[outcomes.LIFTED], objects[:, 2], out=facts[outcomes.LIFTED])
-        if data.ncon == 0:
+        if not touching:
             return
-        owner = ids.geom_owner[data.contact.geom[: data.ncon]]
-        pairs = set(zip(owner.min(axis=1).tolist(), owner.max(axis=1).tolist(), strict=True))
         for i in range(2):
-            if (ids.GRIPPER, ids.BUTTON0 + i) in pairs:
+            if pair(ids.GRIPPER, ids.BUTTON0 + i) in touching:
                 facts[outcomes.PRESSED.start + i] = 1.0
-        if (ids.OBJECT0, ids.OBJECT1) in pairs:
+        if pair(ids.OBJECT0, ids.OBJECT1) in touching:
             moved = np.linalg.norm(objects[:, :2] - self._start_xy, axis=1)
             if moved[0] != moved[1]:
                 facts[outcomes.SLID.start + int(moved[1] > moved[0])] = 1.0
@@ -247,7 +262,7 @@ class GripperEnv(MujocoEnv):
             if facts[outcomes.LIFTED.start + i] <= outcomes.PLACE_LIFT_HEIGHT:
                 continue
             for e in range(len(EDGES)):
-                if (ids.OBJECT0 + i, ids.EDGE0 + e) in pairs:
+                if pair(ids.OBJECT0 + i, ids.EDGE0 + e) in touching:
                     facts[outcomes.PLACED.start + i * len(EDGES) + e] = 1.0
 
     def state(self) -> np.ndarray:
