@@ -67,6 +67,13 @@ stages:
       curve_tasks: 50
       seed: 0
 
+  gripper_demos:
+    fn: gripper_demos
+    description: scripted demonstrations on the gripper suite, 2 per task, all 768 tasks
+    params:
+      demos_per_task: 2
+      seed: 0
+
 presets:
   default: {}
   smoke:     # seconds; what the tests use
@@ -77,6 +84,9 @@ presets:
     reacher_trials: {batch_envs: 8}
     reacher_wtl: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     reacher_eval: {curve_tasks: 4, batch_envs: 8}
+    gripper_demos: {train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
+  vision:    # the gripper demonstrations with the scene camera (for vision policies)
+    gripper_demos: {images: true, batch_envs: 16}
   paper:     # the paper's scale (appendix B, C.1): 10,000 / 1,000 tasks, 50k steps, batch 100
     reacher_demos: {n_train_tasks: 10000, n_val_tasks: 100, n_test_tasks: 1000, batch_envs: 128}
     reacher_bc: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}

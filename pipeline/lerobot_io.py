@@ -250,11 +250,13 @@ def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
 class StockDatasetWriter:
     """LeRobot's own writer, frame by frame (used for image datasets and as a reference)."""
 
-    def __init__(self, root: Path, repo_id: str, fps: int, features: dict, **kwargs):
+    def __init__(
+        self, root: Path, repo_id: str, fps: int, features: dict, videos: bool = False, **kwargs
+    ):
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
         self.dataset = LeRobotDataset.create(
-            repo_id, fps=fps, features=features, root=_fresh_root(root), use_videos=False, **kwargs
+            repo_id, fps=fps, features=features, root=_fresh_root(root), use_videos=videos, **kwargs
         )
 
     def add_episode(self, frames: dict[str, np.ndarray], task: str) -> None:
@@ -269,8 +271,16 @@ class StockDatasetWriter:
             self.dataset.add_frame(frame)
         self.dataset.save_episode()
 
-    def finalize(self) -> None:
+    @property
+    def num_episodes(self) -> int:
+        return self.dataset.meta.total_episodes
+
+    def finalize(self, splits: dict[str, str] | None = None) -> None:
         self.dataset.finalize()
+        if splits:  # LeRobot's writer knows only "train"; add the meta splits to info.json
+            meta = self.dataset.meta
+            meta.info.splits = splits
+            _lerobot()["write_info"](meta.info, meta.root)
 
 
 def load_dataset(root: Path, repo_id: str | None = None):

@@ -149,11 +149,11 @@ def run_meta_test(
 
     def run(method: str, make_act, seeds: list[int]) -> None:
         result.episodes[method] = rollout_in_batches(
-            envs, make_act, tasks, seeds, suite.max_steps, on_batch
+            envs, make_act, tasks, seeds, suite.max_steps, on_batch, suite.info_keys
         )
 
     if include_expert:
-        expert = suite.make_expert()
+        expert = suite.make_expert(seed)
         run("expert", lambda index: expert.batch_policy([tasks[i] for i in index]), final_seeds)
     for method in ("bc", "mil"):
         if method in policies:
@@ -176,14 +176,15 @@ def run_meta_test(
 
 def record_demos(suite: Suite, envs, facts: list[dict], task_ids: np.ndarray, seed: int) -> Demos:
     """One fresh expert demonstration per task (for evaluating without a demos dataset)."""
-    tasks = [suite.task_from_facts(f) for f in facts]
-    expert = suite.make_expert()
+    tasks = [suite.demonstration_task(f, 0) for f in facts]
+    expert = suite.make_expert(seed)
     episodes = rollout_in_batches(
         envs,
         lambda index: expert.batch_policy([tasks[i] for i in index]),
         tasks,
         [episode_seed(seed, int(t), 0) for t in task_ids],
         suite.max_steps,
+        info_keys=suite.info_keys,
     )
     padded = pad_episodes(episodes)
     return Demos(

@@ -27,7 +27,10 @@ STATE_NAMES = [
 ]
 
 
-def reacher_features(extra: dict[str, dict] | None = None) -> dict[str, dict]:
+def reacher_features(extra: dict[str, dict] | None = None, images: bool = False) -> dict:
+    if images:
+        raise ValueError("the reacher datasets have no images")
+
     def scalar(dtype: str) -> dict:
         return {"dtype": dtype, "shape": (1,), "names": None}
 
@@ -61,8 +64,12 @@ FEATURE_DOCS = {
 }
 
 
-def episode_frames(episode: Episode, task: TaskRecord, k: int, **extra) -> dict[str, np.ndarray]:
-    """One episode as per-frame arrays for ``StateDatasetWriter.add_episode``."""
+def episode_frames(
+    episode: Episode, task: TaskRecord, k: int, env_task=None, **extra
+) -> dict[str, np.ndarray]:
+    """One episode as per-frame arrays for ``StateDatasetWriter.add_episode``.
+
+    ``env_task`` is unused: a reacher episode runs its task as recorded."""
     n = episode.length
     frames = {
         "observation.state": episode.observations.astype(np.float32),

@@ -4,12 +4,15 @@ One call runs N episodes side by side: one ``envs.step`` and one policy call per
 the whole batch. Each sub-env gets its task through ``set_attr`` (envs keep their task across
 resets unless told otherwise) and its own reset seed. Episodes that end early (terminated or
 truncated) stop recording; the batch goes on until every episode has ended.
+
+Observations may be arrays or dicts of arrays (image observations); ``info_keys`` names
+per-step ``info`` entries to keep (e.g. the gripper's ``episode_facts``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -20,11 +23,12 @@ ActFn = Callable[[np.ndarray, int], np.ndarray]
 
 @dataclass
 class Episode:
-    observations: np.ndarray  # (T, obs_dim): the state each action was taken in
+    observations: np.ndarray | dict[str, np.ndarray]  # (T, ...): what each action was taken on
     actions: np.ndarray  # (T, act_dim)
     rewards: np.ndarray  # (T,)
     successes: np.ndarray  # (T,) info["is_success"] after each step
     terminated: bool
+    infos: dict[str, np.ndarray] = field(default_factory=dict)  # (T, ...) per kept info key
 
     @property
     def length(self) -> int:
@@ -51,6 +55,7 @@ def rollout(
     tasks: Sequence[Any],
     seeds: Sequence[int],
     max_steps: int,
+    info_keys: Sequence[str] = (),
 ) -> list[Episode]:
     """Run one episode per sub-env of ``envs`` (a gymnasium VectorEnv) with ``act``."""
     n = envs.num_envs
@@ -59,6 +64,7 @@ def rollout(
     envs.set_attr("task", list(tasks))
     obs, _ = envs.reset(seed=[int(s) for s in seeds])
     observations, actions, rewards, successes = [], [], [], []
+    infos: dict[str, list] = {key: [] for key in info_keys}
     alive = np.ones(n, dtype=bool)
     length = np.full(n, max_steps)
     terminated_any = np.zeros(n, dtype=bool)
@@ -69,26 +75,46 @@ def rollout(
         obs, reward, terminated, truncated, info = envs.step(action)
         rewards.append(reward)
         successes.append(np.asarray(info.get("is_success", np.zeros(n, dtype=bool)), dtype=bool))
+        for key in info_keys:
+            if key not in info:
+                raise KeyError(f"rollout: the env's info has no {key!r} (has {sorted(info)})")
+            infos[key].append(np.asarray(info[key]))
         ended = alive & (terminated | truncated)
         length[ended] = t + 1
         terminated_any |= ended & terminated
         alive &= ~ended
         if not alive.any():
             break
-    stacked = [np.stack(x, axis=1) for x in (observations, actions, rewards, successes)]
+    obs_batch = _stack(observations)
+    stacked = [np.stack(x, axis=1) for x in (actions, rewards, successes)]
+    info_batch = {key: np.stack(values, axis=1) for key, values in infos.items()}
     episodes = []
     for i in range(n):
         steps = int(length[i])
         episodes.append(
             Episode(
-                observations=stacked[0][i, :steps],
-                actions=stacked[1][i, :steps],
-                rewards=stacked[2][i, :steps],
-                successes=stacked[3][i, :steps],
+                observations=_take(obs_batch, i, steps),
+                actions=stacked[0][i, :steps],
+                rewards=stacked[1][i, :steps],
+                successes=stacked[2][i, :steps],
                 terminated=bool(terminated_any[i]),
+                infos={key: values[i, :steps] for key, values in info_batch.items()},
             )
         )
     return episodes
+
+
+def _stack(observations: list) -> np.ndarray | dict[str, np.ndarray]:
+    """(N, T, ...) from T batched observations (arrays, or dicts of arrays)."""
+    if isinstance(observations[0], dict):
+        return {k: np.stack([o[k] for o in observations], axis=1) for k in observations[0]}
+    return np.stack(observations, axis=1)
+
+
+def _take(batch, i: int, steps: int):
+    if isinstance(batch, dict):
+        return {k: v[i, :steps] for k, v in batch.items()}
+    return batch[i, :steps]
 
 
 def make_vector_env(env_id: str, num_envs: int, **kwargs):
@@ -111,6 +137,7 @@ def rollout_in_batches(
     seeds: Sequence[int],
     max_steps: int,
     on_batch: Callable[[int], None] | None = None,
+    info_keys: Sequence[str] = (),
 ) -> list[Episode]:
     """One episode per (task, seed), ``envs.num_envs`` at a time.
 
@@ -125,7 +152,12 @@ def rollout_in_batches(
         padded = np.concatenate([index, np.full(width - len(index), index[0])])
         act = make_act(padded)
         batch = rollout(
-            envs, act, [tasks[i] for i in padded], [seeds[i] for i in padded], max_steps
+            envs,
+            act,
+            [tasks[i] for i in padded],
+            [seeds[i] for i in padded],
+            max_steps,
+            info_keys,
         )
         episodes.extend(batch[: len(index)])
         if on_batch is not None:

@@ -24,10 +24,17 @@ class Suite:
     features: Callable[..., dict[str, dict]]  # features(extra) for a LeRobot dataset
     feature_docs: dict[str, str]
     episode_frames: Callable[..., dict]  # (Episode, TaskRecord, k, **extra) -> frames
-    make_expert: Callable[[], Any]  # .batch_policy(tasks) -> act(obs, step)
+    make_expert: Callable[[int | None], Any]  # seed -> .batch_policy(tasks) -> act(obs, step)
     metric: str  # the headline metric of results: "return" or "success_rate"
     sample_task: Callable[[Any], dict]  # rng -> task facts (fresh tasks for `wtl eval`)
     group_of: Callable[[dict], str]  # task facts -> a task group name for per-group results
+    # the env task of a task's k-th demonstration (the gripper shows demo 0 in the original
+    # layout, every later episode in a swapped one)
+    demo_task: Callable[[dict, int], Any] | None = None
+    info_keys: tuple[str, ...] = ()  # per-step info entries episode_frames needs
+
+    def demonstration_task(self, facts: dict, k: int) -> Any:
+        return self.demo_task(facts, k) if self.demo_task else self.task_from_facts(facts)
 
 
 def _reacher() -> Suite:
@@ -48,15 +55,53 @@ def _reacher() -> Suite:
         features=reacher_data.reacher_features,
         feature_docs=reacher_data.FEATURE_DOCS,
         episode_frames=reacher_data.episode_frames,
-        make_expert=ReacherExpert,
+        make_expert=lambda _seed=None: ReacherExpert(),  # deterministic: no seed needed
         metric="return",
         sample_task=lambda rng: ReacherTask.sample(rng).to_dict(),
         group_of=group,
     )
 
 
-SUITES: dict[str, Callable[[], Suite]] = {"wtl/Reacher-v0": _reacher}
-ENV_TYPES = {"reacher": "wtl/Reacher-v0"}  # short names for `wtl eval --env.type`
+def _gripper() -> Suite:
+    from env.gripper.env import MAX_EPISODE_STEPS
+    from env.gripper.expert import GripperExpert
+    from env.gripper.tasks import FAMILIES, TASK_TYPES, GripperTask
+    from pipeline import gripper_data
+
+    def demo_task(facts: dict, k: int) -> GripperTask:
+        arrangement = "original" if k == 0 else "swapped"
+        return GripperTask.from_any(facts).in_arrangement(arrangement)
+
+    def sample_task(rng) -> dict:
+        from env.gripper.objects import object_sets
+
+        test_sets = [s.index for s in object_sets() if s.split == "meta_test"]
+        family = FAMILIES[int(rng.integers(len(FAMILIES)))]
+        task_type = TASK_TYPES[int(rng.integers(2))]
+        object_set = test_sets[int(rng.integers(len(test_sets)))]
+        return GripperTask.sample(rng, family, task_type, object_set).to_dict()
+
+    return Suite(
+        name="gripper_state",
+        env_id="wtl/Gripper-v0",
+        fps=gripper_data.FPS,
+        robot_type=gripper_data.ROBOT_TYPE,
+        max_steps=MAX_EPISODE_STEPS,
+        task_from_facts=GripperTask.from_any,
+        features=gripper_data.gripper_features,
+        feature_docs=gripper_data.FEATURE_DOCS,
+        episode_frames=gripper_data.episode_frames,
+        make_expert=GripperExpert,
+        metric="success_rate",
+        sample_task=sample_task,
+        group_of=lambda facts: str(facts["family"]),
+        demo_task=demo_task,
+        info_keys=gripper_data.INFO_KEYS,
+    )
+
+
+SUITES: dict[str, Callable[[], Suite]] = {"wtl/Reacher-v0": _reacher, "wtl/Gripper-v0": _gripper}
+ENV_TYPES = {"reacher": "wtl/Reacher-v0", "gripper": "wtl/Gripper-v0"}  # `wtl eval --env.type`
 
 
 def get_suite(env_id: str) -> Suite:

@@ -15,7 +15,9 @@ and a panel with a red and a blue button. The gripper follows a mocap target thr
 | blue button position              | 22-24 |
 
 ``obs_type="pixels_agent_pos"`` gives ``{"pixels": 220x300x3 uint8 from the scene camera,
-"agent_pos": the first 7 values}`` instead (LeRobot's gym env convention).
+"agent_pos": the first 7 values, "environment_state": all 25}`` instead (LeRobot's gym env
+keys). Vision policies read pixels and agent_pos; the full state is there for the scripted
+expert and for storing alongside the images.
 
 Action (7): commanded gripper position (3), axis-angle orientation relative to fingers-down
 (3), finger opening in [0, 1] (1). 20 physics steps of 5 ms per action: 10 Hz, 50 steps = 5 s.
@@ -117,6 +119,7 @@ class GripperEnv(MujocoEnv):
             {
                 "pixels": spaces.Box(0, 255, shape=(height, width, 3), dtype=np.uint8),
                 "agent_pos": spaces.Box(-np.inf, np.inf, shape=(AGENT_POS_DIM,), dtype=np.float64),
+                "environment_state": state,
             }
         )
 
@@ -282,4 +285,8 @@ class GripperEnv(MujocoEnv):
         state = self.state()
         if self.obs_type == "state":
             return state
-        return {"pixels": self.mujoco_renderer.render("rgb_array"), "agent_pos": state[:7]}
+        return {
+            "pixels": self.mujoco_renderer.render("rgb_array"),
+            "agent_pos": state[:AGENT_POS_DIM],
+            "environment_state": state,
+        }

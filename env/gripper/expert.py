@@ -91,7 +91,9 @@ class GripperExpert:
         styles = [Style.sample(self.rng) for _ in tasks]
         tasks = [GripperTask.from_any(t) for t in tasks]
 
-        def act(obs: np.ndarray, _step: int) -> np.ndarray:
+        def act(obs: np.ndarray | dict, _step: int) -> np.ndarray:
+            if isinstance(obs, dict):  # image observations carry the full state beside
+                obs = obs["environment_state"]
             return np.stack([self.act(o, t, s) for o, t, s in zip(obs, tasks, styles, strict=True)])
 
         return act

@@ -1,3 +1,9 @@
 """Stage functions. Importing this package registers them (see pipeline.registry)."""
 
-from pipeline.stages import collect_trials, evaluate, reacher_demos, train_policy  # noqa: F401
+from pipeline.stages import (  # noqa: F401
+    collect_trials,
+    evaluate,
+    gripper_demos,
+    reacher_demos,
+    train_policy,
+)

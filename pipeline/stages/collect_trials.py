@@ -80,6 +80,7 @@ def collect_trials(params: TrialsParams, ctx) -> None:
             ],
             suite.max_steps,
             on_batch=bar.update,
+            info_keys=suite.info_keys,
         )
     envs.close()
 

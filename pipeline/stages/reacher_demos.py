@@ -7,13 +7,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from data_cards import render_card
-from env.reacher import MAX_EPISODE_STEPS, ReacherTask
-from env.reacher_expert import ReacherExpert
-from pipeline.lerobot_io import StateDatasetWriter
-from pipeline.reacher_data import FEATURE_DOCS, FPS, ROBOT_TYPE, episode_frames, reacher_features
+from env.reacher import ReacherTask
+from pipeline.demos import record_demonstrations
+from pipeline.reacher_data import FEATURE_DOCS
 from pipeline.registry import stage
-from pipeline.rollout import episode_seed, make_vector_env, rollout_in_batches
-from pipeline.tasks import SPLITS, TaskRecord, split_ranges, write_tasks
+from pipeline.suites import get_suite
+from pipeline.tasks import SPLITS, TaskRecord
 
 ENV_ID = "wtl/Reacher-v0"
 
@@ -49,41 +48,14 @@ def describe(task_id: int, task: ReacherTask) -> str:
 
 @stage("reacher_demos", params=ReacherDemosParams, output="dataset")
 def reacher_demos(params: ReacherDemosParams, ctx) -> None:
-    if params.demos_per_task < 2:
-        raise ValueError("reacher_demos.demos_per_task: meta-training needs at least 2 per task")
-    tasks = sample_tasks(params)
-    jobs = [(t, k) for t in tasks for k in range(params.demos_per_task)]
-    writer = StateDatasetWriter(ctx.output, f"wtl/{ctx.stage}", FPS, reacher_features(), ROBOT_TYPE)
-    expert = ReacherExpert()
-    envs = make_vector_env(ENV_ID, min(params.batch_envs, len(jobs)))
-    bar = ctx.progress(len(jobs), "demos", unit="ep")
-    tasks_of_jobs = [ReacherTask.from_any(t.facts) for t, _ in jobs]
-    episodes = rollout_in_batches(
-        envs,
-        lambda index: expert.batch_policy([tasks_of_jobs[i] for i in index]),
-        tasks_of_jobs,
-        [episode_seed(params.seed, t.task_id, k) for t, k in jobs],
-        MAX_EPISODE_STEPS,
-        on_batch=bar.update,
+    run = record_demonstrations(
+        ctx,
+        get_suite(ENV_ID),
+        sample_tasks(params),
+        params.demos_per_task,
+        params.batch_envs,
+        params.seed,
     )
-    successes = {split: [] for split in SPLITS}
-    for (record, k), episode in zip(jobs, episodes, strict=True):
-        record.episodes.append(writer.num_episodes)
-        writer.add_episode(episode_frames(episode, record, k), record.description)
-        successes[record.split].append(episode.success)
-    envs.close()
-    writer.finalize(splits=split_ranges(tasks))
-    write_tasks(ctx.output, ENV_ID, tasks, kind="demonstrations")
-    rows = [
-        {
-            "name": split,
-            "episodes": len(successes[split]),
-            "tasks": sum(t.split == split for t in tasks),
-            "success": float(np.mean(successes[split])),
-        }
-        for split in SPLITS
-        if successes[split]
-    ]
     render_card(
         ctx.output,
         repo_id=f"wtl/{ctx.stage}",
@@ -97,7 +69,7 @@ def reacher_demos(params: ReacherDemosParams, ctx) -> None:
         ),
         lineage=ctx.lineage,
         feature_docs=FEATURE_DOCS,
-        splits=rows,
+        splits=run.splits,
         summary={"env": ENV_ID, "demonstrations per task": params.demos_per_task},
         tags=["reacher", "demonstrations"],
     )

@@ -1,0 +1,86 @@
+"""Recording expert demonstrations into a dataset: shared by every suite's demos stage."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.lerobot_io import StateDatasetWriter, StockDatasetWriter
+from pipeline.rollout import episode_seed, make_vector_env, rollout_in_batches
+from pipeline.suites import Suite
+from pipeline.tasks import SPLITS, TaskRecord, split_ranges, write_tasks
+
+
+@dataclass
+class DemoRun:
+    """What a demos stage needs to say in its card."""
+
+    splits: list[dict]  # per split: name, episodes, tasks, success
+
+
+def record_demonstrations(
+    ctx,
+    suite: Suite,
+    tasks: list[TaskRecord],
+    demos_per_task: int,
+    batch_envs: int,
+    seed: int,
+    images: bool = False,
+) -> DemoRun:
+    """Roll out ``suite``'s expert ``demos_per_task`` times per task and write the dataset.
+
+    Demonstration k of a task runs in ``suite.demonstration_task(facts, k)``; its reset seed
+    depends only on (seed, task id, k). Episodes are written task by task, splits in order.
+    """
+    if demos_per_task < 2:
+        raise ValueError(f"{ctx.stage}.demos_per_task: meta-training needs at least 2 per task")
+    jobs = [(t, k) for t in tasks for k in range(demos_per_task)]
+    env_tasks = [suite.demonstration_task(t.facts, k) for t, k in jobs]
+    repo_id = f"wtl/{ctx.stage}"
+    features = suite.features(images=True) if images else suite.features()
+    if images:
+        writer = StockDatasetWriter(
+            ctx.output, repo_id, suite.fps, features, robot_type=suite.robot_type, videos=True
+        )
+        env_kwargs = {"obs_type": "pixels_agent_pos"}
+    else:
+        writer = StateDatasetWriter(ctx.output, repo_id, suite.fps, features, suite.robot_type)
+        env_kwargs = {}
+    expert = suite.make_expert(seed)
+    envs = make_vector_env(suite.env_id, min(batch_envs, len(jobs)), **env_kwargs)
+    bar = ctx.progress(len(jobs), "demos", unit="ep")
+    successes: dict[str, list[bool]] = {split: [] for split in SPLITS}
+    # write batch by batch: image episodes are too big to hold all at once
+    width = envs.num_envs
+    for start in range(0, len(jobs), width):
+        index = list(range(start, min(start + width, len(jobs))))
+        episodes = rollout_in_batches(
+            envs,
+            lambda batch: expert.batch_policy([env_tasks[index[i]] for i in batch]),
+            [env_tasks[i] for i in index],
+            [episode_seed(seed, jobs[i][0].task_id, jobs[i][1]) for i in index],
+            suite.max_steps,
+            info_keys=suite.info_keys,
+        )
+        for i, episode in zip(index, episodes, strict=True):
+            record, k = jobs[i]
+            record.episodes.append(writer.num_episodes)
+            frames = suite.episode_frames(episode, record, k, env_task=env_tasks[i])
+            writer.add_episode(frames, record.description)
+            successes[record.split].append(episode.success)
+        bar.update(len(index))
+    envs.close()
+    writer.finalize(splits=split_ranges(tasks))
+    write_tasks(ctx.output, suite.env_id, tasks, kind="demonstrations")
+    rows = [
+        {
+            "name": split,
+            "episodes": len(successes[split]),
+            "tasks": sum(t.split == split for t in tasks),
+            "success": float(np.mean(successes[split])),
+        }
+        for split in SPLITS
+        if successes[split]
+    ]
+    return DemoRun(rows)

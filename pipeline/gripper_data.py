@@ -1,0 +1,133 @@
+"""How gripper episodes are stored: the LeRobot features shared by demos, trials and rollouts.
+
+``observation.state`` is the env's full 25-D state (what state-space policies see); datasets
+with images add ``observation.images.scene`` (the 300x220 scene camera, as video). Every
+frame carries the task's facts, the episode's arrangement and the env's cumulative
+``episode_facts``; every episode its failure-analysis ``outcome`` (env.gripper.outcomes).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from env.gripper.env import ACT_DIM, FRAME_SKIP, IMAGE_SIZE, STATE_DIM
+from env.gripper.outcomes import FACT_NAMES, N_FACTS, OUTCOMES, classify
+from env.gripper.tasks import ARRANGEMENTS, FAMILIES, GripperTask
+from pipeline.lerobot_io import constant_column
+from pipeline.rollout import Episode
+from pipeline.tasks import SPLITS, TaskRecord
+
+FPS = round(1 / (FRAME_SKIP * 0.005))  # 10 Hz control
+ROBOT_TYPE = "wtl_floating_gripper_7dof"
+IMAGE_KEY = "observation.images.scene"
+INFO_KEYS = ("episode_facts",)
+STATE_NAMES = (
+    ["gripper_x", "gripper_y", "gripper_z", "gripper_rx", "gripper_ry", "gripper_rz", "fingers"]
+    + [f"object{i}_{c}" for i in range(2) for c in ("x", "y", "z", "rx", "ry", "rz")]
+    + [f"{colour}_button_{c}" for colour in ("red", "blue") for c in ("x", "y", "z")]
+)
+ACTION_NAMES = ["x", "y", "z", "rx", "ry", "rz", "fingers"]
+
+
+def gripper_features(extra: dict[str, dict] | None = None, images: bool = False) -> dict:
+    def scalar(dtype: str) -> dict:
+        return {"dtype": dtype, "shape": (1,), "names": None}
+
+    features = {
+        "observation.state": {"dtype": "float32", "shape": (STATE_DIM,), "names": STATE_NAMES},
+        "action": {"dtype": "float32", "shape": (ACT_DIM,), "names": ACTION_NAMES},
+        "next.reward": scalar("float32"),
+        "next.done": scalar("bool"),
+        "next.success": scalar("bool"),
+        "task_id": scalar("int64"),
+        "split": scalar("int64"),
+        "episode_in_task": scalar("int64"),
+        "family": scalar("int64"),
+        "task_type": scalar("int64"),
+        "object_set": scalar("int64"),
+        "demo_slot": scalar("int64"),
+        "arrangement": scalar("int64"),
+        "target_slot": scalar("int64"),
+        "episode_facts": {"dtype": "float32", "shape": (N_FACTS,), "names": list(FACT_NAMES)},
+        "outcome": scalar("int64"),
+        **(extra or {}),
+    }
+    if images:
+        height, width = IMAGE_SIZE
+        features[IMAGE_KEY] = {
+            "dtype": "video",
+            "shape": (height, width, 3),
+            "names": ["height", "width", "channels"],
+        }
+    return features
+
+
+FEATURE_DOCS = {
+    "observation.state": "gripper position, axis-angle orientation and finger opening (7); "
+    "object 0 and 1 positions and axis-angles (12, slot order = the object set's order); "
+    "red and blue button positions (6)",
+    "action": "commanded gripper position (3), axis-angle orientation (3), finger opening "
+    "in [0, 1] (1)",
+    "next.reward": "1 on the step that succeeds (the episode ends there), else 0",
+    "next.done": "last step of the episode",
+    "next.success": "the task's success check after this step (appendix A.3)",
+    "task_id": "meta-learning task id (see meta/wtl_tasks.json)",
+    "split": f"task split: {', '.join(f'{i} = {s}' for i, s in enumerate(SPLITS))}",
+    "episode_in_task": "k-th episode of this task in this dataset",
+    "family": f"task family: {', '.join(f'{i} = {f}' for i, f in enumerate(FAMILIES))}",
+    "task_type": "1 = by side / place, 2 = by identity (appendix A.2)",
+    "object_set": "the task's object set (its two objects are named in the task table)",
+    "demo_slot": "the object slot (button colour) the task's demonstration acts on",
+    "arrangement": f"scene of this episode: {', '.join(f'{i} = {a}' for i, a in enumerate(ARRANGEMENTS))}",
+    "target_slot": "the object slot (button colour) that succeeds in this episode",
+    "episode_facts": "cumulative facts for the failure analysis after this step "
+    "(env.gripper.outcomes)",
+    "outcome": f"episode outcome: {', '.join(f'{i} = {o}' for i, o in enumerate(OUTCOMES))}",
+    IMAGE_KEY: "scene camera, 300x220 RGB (policies crop and resize it to 100x100)",
+}
+
+
+def episode_outcome(task: GripperTask, facts: np.ndarray) -> str:
+    return classify(task.family, task.target(), facts)
+
+
+def episode_frames(
+    episode: Episode, task: TaskRecord, k: int, env_task: GripperTask | None = None, **extra
+) -> dict[str, np.ndarray]:
+    """One episode as per-frame arrays for a dataset writer.
+
+    ``env_task`` is the task as the episode ran it (its arrangement); default: swapped.
+    """
+    n = episode.length
+    if env_task is None:
+        env_task = GripperTask.from_any(task.facts)
+    arrangement = env_task.arrangement
+    facts = episode.infos["episode_facts"]
+    observations = episode.observations
+    images = None
+    if isinstance(observations, dict):
+        images, observations = observations["pixels"], observations["environment_state"]
+    frames = {
+        "observation.state": observations.astype(np.float32),
+        "action": episode.actions.astype(np.float32),
+        "next.reward": episode.rewards.astype(np.float32)[:, None],
+        "next.done": episode.dones[:, None],
+        "next.success": episode.successes[:, None],
+        "task_id": constant_column(task.task_id, n, np.int64),
+        "split": constant_column(SPLITS.index(task.split), n, np.int64),
+        "episode_in_task": constant_column(k, n, np.int64),
+        "family": constant_column(FAMILIES.index(env_task.family), n, np.int64),
+        "task_type": constant_column(env_task.task_type, n, np.int64),
+        "object_set": constant_column(env_task.object_set, n, np.int64),
+        "demo_slot": constant_column(env_task.demo_slot, n, np.int64),
+        "arrangement": constant_column(ARRANGEMENTS.index(arrangement), n, np.int64),
+        "target_slot": constant_column(env_task.target().slot, n, np.int64),
+        "episode_facts": facts.astype(np.float32),
+        "outcome": constant_column(
+            OUTCOMES.index(episode_outcome(env_task, facts[-1])), n, np.int64
+        ),
+        **extra,
+    }
+    if images is not None:
+        frames[IMAGE_KEY] = images
+    return frames

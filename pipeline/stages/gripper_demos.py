@@ -1,0 +1,95 @@
+"""Gripper demonstrations (paper protocol): per task, demo 0 in the task's original layout,
+every further demo in a freshly swapped one, so a conditioning demo and its target demo
+disagree on what "left" means."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from data_cards import render_card
+from env.gripper.objects import HELD_OUT_SETS, N_SETS
+from env.gripper.tasks import task_suite
+from pipeline.demos import record_demonstrations
+from pipeline.gripper_data import FEATURE_DOCS, IMAGE_KEY
+from pipeline.registry import stage
+from pipeline.suites import get_suite
+from pipeline.tasks import SPLITS, TaskRecord
+
+ENV_ID = "wtl/Gripper-v0"
+
+
+@dataclass
+class GripperDemosParams:
+    demos_per_task: int = 2
+    # how many object sets of each split to use (the paper: 86 / 5 / 5, all 768 tasks);
+    # smaller presets take the first sets of each split
+    train_sets: int = N_SETS - 2 * HELD_OUT_SETS
+    val_sets: int = HELD_OUT_SETS
+    test_sets: int = HELD_OUT_SETS
+    images: bool = False  # add the scene camera (video) for vision policies
+    batch_envs: int = 64
+    seed: int = 0
+
+
+def select_tasks(params: GripperDemosParams) -> list[TaskRecord]:
+    limits = dict(zip(SPLITS, (params.train_sets, params.val_sets, params.test_sets), strict=True))
+    for split, limit in limits.items():
+        if limit < 0:
+            raise ValueError(f"gripper_demos: {split} sets must be >= 0, got {limit}")
+    sets_seen: dict[str, list[int]] = {split: [] for split in SPLITS}
+    records = []
+    for split, task in task_suite(params.seed):
+        seen = sets_seen[split]
+        if task.object_set not in seen:
+            if len(seen) >= limits[split]:
+                continue
+            seen.append(task.object_set)
+        task_id = len(records)
+        records.append(TaskRecord(task_id, split, task.to_dict(), describe(task_id, task)))
+    return records
+
+
+def describe(task_id: int, task) -> str:
+    a, b = task.objects()
+    return f"gripper task {task_id} ({a}, {b}): {task.describe()}"
+
+
+@stage("gripper_demos", params=GripperDemosParams, output="dataset")
+def gripper_demos(params: GripperDemosParams, ctx) -> None:
+    tasks = select_tasks(params)
+    run = record_demonstrations(
+        ctx,
+        get_suite(ENV_ID),
+        tasks,
+        params.demos_per_task,
+        params.batch_envs,
+        params.seed,
+        images=params.images,
+    )
+    docs = dict(FEATURE_DOCS)
+    if not params.images:
+        docs.pop(IMAGE_KEY)
+    render_card(
+        ctx.output,
+        repo_id=f"wtl/{ctx.stage}",
+        title="Watch-Try-Learn gripper suite: expert demonstrations",
+        description=(
+            f"{params.demos_per_task} demonstrations per task by the scripted gripper "
+            "demonstrator, for button pressing, grasping, sliding and pick and place, two "
+            "task types each (paper appendix A.2), one kitchenware object set per task. "
+            "Demonstration 0 of a task is shown in the task's original layout; every other "
+            "in a swapped layout (objects moved to the other half of the table, buttons "
+            "swapped), the scene every later episode of the task sees. Held-out splits use "
+            "object sets whose objects appear in no training set."
+        ),
+        lineage=ctx.lineage,
+        feature_docs=docs,
+        splits=run.splits,
+        summary={
+            "env": ENV_ID,
+            "demonstrations per task": params.demos_per_task,
+            "tasks": len(tasks),
+            "images": "scene camera 300x220 (video)" if params.images else "none (state only)",
+        },
+        tags=["gripper", "demonstrations", "manipulation"],
+    )
