@@ -13,27 +13,27 @@ Run: uv run python benchmarks/bench_gripper_step.py
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
 import mujoco
 import numpy as np
 
-import env  # noqa: F401
 from env.gripper.env import FINGER_RANGE, FRAME_SKIP, GripperEnv
 from env.gripper.expert import GripperExpert, Style
 from env.gripper.tasks import task_suite
 
 
-def record(env: GripperEnv, tasks, seeds) -> list[np.ndarray]:
+def record(gripper: GripperEnv, tasks, seeds) -> list[np.ndarray]:
     """The expert's action sequences (one per task), for both loops to replay."""
     expert, runs = GripperExpert(0), []
     for task, seed in zip(tasks, seeds, strict=True):
-        obs, _ = env.reset(seed=seed, options={"task": task})
+        obs, _ = gripper.reset(seed=seed, options={"task": task})
         style, actions = Style.sample(np.random.default_rng(seed)), []
         for _ in range(50):
             actions.append(expert.act(obs, task, style))
-            obs, _, terminated, _, _ = env.step(actions[-1])
+            obs, _, terminated, _, _ = gripper.step(actions[-1])
             if terminated:
                 break
         runs.append(np.array(actions))
@@ -49,16 +49,16 @@ def main() -> None:
     suite = [t for _, t in task_suite()]
     tasks = suite[: args.episodes]  # six object sets, every family and type
     seeds = list(range(len(tasks)))
-    env = GripperEnv()
-    runs = record(env, tasks, seeds)
+    gripper = GripperEnv()
+    runs = record(gripper, tasks, seeds)
 
     def env_round() -> float:
         spent, steps = 0.0, 0
         for task, seed, actions in zip(tasks, seeds, runs, strict=True):
-            env.reset(seed=seed, options={"task": task})
+            gripper.reset(seed=seed, options={"task": task})
             started = time.perf_counter()
             for a in actions:
-                env.step(a)
+                gripper.step(a)
             spent += time.perf_counter() - started
             steps += len(actions)
         return steps / spent
@@ -66,8 +66,8 @@ def main() -> None:
     def raw_round() -> float:
         spent, steps = 0.0, 0
         for task, seed, actions in zip(tasks, seeds, runs, strict=True):
-            env.reset(seed=seed, options={"task": task})  # same start state, not timed
-            model, data, mocap = env.model, env.data, env.ids.target_mocap
+            gripper.reset(seed=seed, options={"task": task})  # same start state, not timed
+            model, data, mocap = gripper.model, gripper.data, gripper.ids.target_mocap
             started = time.perf_counter()
             for a in actions:
                 data.mocap_pos[mocap] = a[:3]
@@ -82,7 +82,8 @@ def main() -> None:
         rates["raw"].append(raw_round())
         rates["env"].append(env_round())
     raw, stepped = statistics.median(rates["raw"]), statistics.median(rates["env"])
-    print(f"{len(tasks)} expert episodes ({sum(map(len, runs))} steps), {FRAME_SKIP} physics steps each")
+    steps = sum(map(len, runs))
+    print(f"{len(tasks)} expert episodes ({steps} steps), {FRAME_SKIP} physics steps each")
     print(f"raw mj_step(nstep={FRAME_SKIP}) loop: {raw:,.0f} steps/s")
     print(f"GripperEnv.step:              {stepped:,.0f} steps/s ({stepped / raw:.0%} of raw)")
 
@@ -93,7 +94,7 @@ def main() -> None:
     for _ in range(args.frames):
         camera.mujoco_renderer.render("rgb_array")
     fps = args.frames / (time.perf_counter() - started)
-    print(f"render 300x220 rgb (MUJOCO_GL={__import__('os').environ['MUJOCO_GL']}): {fps:.1f} frames/s")
+    print(f"render 300x220 rgb (MUJOCO_GL={os.environ['MUJOCO_GL']}): {fps:.1f} frames/s")
 
 
 if __name__ == "__main__":

@@ -57,7 +57,7 @@ def record_demonstrations(
         index = list(range(start, min(start + width, len(jobs))))
         episodes = rollout_in_batches(
             envs,
-            lambda batch: expert.batch_policy([env_tasks[index[i]] for i in batch]),
+            lambda batch, index=index: expert.batch_policy([env_tasks[index[i]] for i in batch]),
             [env_tasks[i] for i in index],
             [episode_seed(seed, jobs[i][0].task_id, jobs[i][1]) for i in index],
             suite.max_steps,

@@ -78,7 +78,8 @@ FEATURE_DOCS = {
     "task_type": "1 = by side / place, 2 = by identity (appendix A.2)",
     "object_set": "the task's object set (its two objects are named in the task table)",
     "demo_slot": "the object slot (button colour) the task's demonstration acts on",
-    "arrangement": f"scene of this episode: {', '.join(f'{i} = {a}' for i, a in enumerate(ARRANGEMENTS))}",
+    "arrangement": "scene of this episode: "
+    + ", ".join(f"{i} = {a}" for i, a in enumerate(ARRANGEMENTS)),
     "target_slot": "the object slot (button colour) that succeeds in this episode",
     "episode_facts": "cumulative facts for the failure analysis after this step "
     "(env.gripper.outcomes)",

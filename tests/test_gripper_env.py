@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import env  # noqa: F401
 from env.gripper import outcomes
 from env.gripper.env import GripperEnv
 from env.gripper.expert import GripperExpert, Style
@@ -52,7 +51,9 @@ def test_library_is_deterministic_named_and_graspable():
 def test_object_sets_hold_out_unseen_objects():
     sets = object_sets()
     assert len(sets) == 96
-    by_split = {s: [o for o in sets if o.split == s] for s in ("meta_train", "meta_val", "meta_test")}
+    by_split = {
+        s: [o for o in sets if o.split == s] for s in ("meta_train", "meta_val", "meta_test")
+    }
     assert [len(v) for v in by_split.values()] == [86, 5, 5]
     train_objects = {n for s in by_split["meta_train"] for n in s.names}
     held_out = {n for k in ("meta_val", "meta_test") for s in by_split[k] for n in s.names}
@@ -63,7 +64,9 @@ def test_object_sets_hold_out_unseen_objects():
 def test_task_suite_is_the_papers_768_tasks():
     tasks = task_suite()
     assert len(tasks) == 768
-    counts = {s: sum(split == s for split, _ in tasks) for s in ("meta_train", "meta_val", "meta_test")}
+    counts = {
+        s: sum(split == s for split, _ in tasks) for s in ("meta_train", "meta_val", "meta_test")
+    }
     assert counts == {"meta_train": 688, "meta_val": 40, "meta_test": 40}
     kinds = {(t.family, t.task_type) for _, t in tasks}
     assert len(kinds) == 8
@@ -126,6 +129,8 @@ def test_check_env_and_seed_determinism():
 
 
 def test_gym_make_and_pixel_observations():
+    import env as _registers_wtl_envs  # noqa: F401
+
     env = gym.make("wtl/Gripper-v0", obs_type="pixels_agent_pos")
     obs, _ = env.reset(seed=0, options={"task": first_task("button", 1)})
     assert obs["pixels"].shape == (220, 300, 3) and obs["pixels"].dtype == np.uint8
@@ -228,3 +233,21 @@ def test_env_success_on_constructed_states():
         if terminated:
             break
     assert terminated and info["is_success"]
+
+
+def test_crop_and_resize_centre_and_random():
+    import torch
+
+    from env.gripper.camera import crop_and_resize
+
+    frames = torch.zeros(2, 3, 220, 300, dtype=torch.uint8)
+    frames[:, :, 10:210, 10:290] = 255  # exactly the centre 200x280 crop is white
+    out = crop_and_resize(frames)
+    assert out.shape == (2, 3, 100, 100) and out.dtype == torch.float32
+    assert torch.allclose(out, torch.ones_like(out))  # the centre crop sees only white
+    generator = torch.Generator().manual_seed(0)
+    shifted = crop_and_resize(frames.repeat(8, 1, 1, 1), generator)
+    assert (shifted < 1).any()  # random crops reach the black border
+    assert len({round(float(m), 4) for m in shifted.mean(dim=(1, 2, 3))}) > 1  # one crop each
+    with pytest.raises(ValueError, match="220, 300"):
+        crop_and_resize(torch.zeros(1, 3, 100, 100))

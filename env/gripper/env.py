@@ -238,8 +238,8 @@ class GripperEnv(MujocoEnv):
 
     def _touching(self) -> list[int]:
         """Pair codes (``low * 16 + high`` of geom owner codes) of the current contacts."""
-        owner = self.ids.geom_owner[self.data.contact.geom[: self.data.ncon]]
-        return (owner.min(axis=1) * 16 + owner.max(axis=1)).tolist()
+        geoms = self.data.contact.geom[: self.data.ncon]
+        return self.ids.pair_code[geoms[:, 0], geoms[:, 1]].tolist()
 
     def _update_facts(self, touching: set[int]) -> None:
         data, ids, facts = self.data, self.ids, self.facts
@@ -247,10 +247,10 @@ class GripperEnv(MujocoEnv):
         objects = data.xpos[ids.object_bodies]
         grasp_points = objects + self._grasp_offset
         buttons = data.xpos[ids.button_bodies]
-        np.minimum(facts[outcomes.REACH_OBJECT], np.linalg.norm(grasp_points - tcp, axis=1),
-                   out=facts[outcomes.REACH_OBJECT])  # fmt: skip
-        np.minimum(facts[outcomes.REACH_BUTTON], np.linalg.norm(buttons - tcp, axis=1),
-                   out=facts[outcomes.REACH_BUTTON])  # fmt: skip
+        reach_object = np.sqrt(((grasp_points - tcp) ** 2).sum(axis=1))
+        reach_button = np.sqrt(((buttons - tcp) ** 2).sum(axis=1))
+        np.minimum(facts[outcomes.REACH_OBJECT], reach_object, out=facts[outcomes.REACH_OBJECT])
+        np.minimum(facts[outcomes.REACH_BUTTON], reach_button, out=facts[outcomes.REACH_BUTTON])
         np.maximum(facts[outcomes.LIFTED], objects[:, 2], out=facts[outcomes.LIFTED])
         if not touching:
             return
@@ -258,7 +258,7 @@ class GripperEnv(MujocoEnv):
             if pair(ids.GRIPPER, ids.BUTTON0 + i) in touching:
                 facts[outcomes.PRESSED.start + i] = 1.0
         if pair(ids.OBJECT0, ids.OBJECT1) in touching:
-            moved = np.linalg.norm(objects[:, :2] - self._start_xy, axis=1)
+            moved = np.sqrt(((objects[:, :2] - self._start_xy) ** 2).sum(axis=1))
             if moved[0] != moved[1]:
                 facts[outcomes.SLID.start + int(moved[1] > moved[0])] = 1.0
         for i in range(2):

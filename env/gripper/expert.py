@@ -45,7 +45,9 @@ def yaw_of(rotvec: np.ndarray) -> float:
         return 0.0
     k = rotvec / angle
     e1 = np.array([1.0, 0.0, 0.0])
-    x_axis = math.cos(angle) * e1 + math.sin(angle) * np.cross(k, e1) + (1 - math.cos(angle)) * k[0] * k
+    x_axis = (
+        math.cos(angle) * e1 + math.sin(angle) * np.cross(k, e1) + (1 - math.cos(angle)) * k[0] * k
+    )
     return math.atan2(x_axis[1], x_axis[0])
 
 
@@ -206,19 +208,19 @@ class GripperExpert:
         ix, iy = TABLE_INNER
         reach = spec.radius + 0.01  # set it down just inside the rim, then slide it there
         if edge in ("near", "far"):
-            x = float(np.clip(obj[0] + style.place_shift, -ix + spec.radius, ix - spec.radius))
+            side_room = ix - spec.radius - 0.025  # keep off the side rims
+            x = float(np.clip(obj[0] + style.place_shift, -side_room, side_room))
             y = -iy + reach if edge == "near" else iy - reach
             if edge == "far":  # keep clear of the button panel at the back
                 panel_x = float(buttons[:, 0].mean())
                 clear = PANEL_HALF[0] + spec.radius + 0.01
                 if abs(x - panel_x) < clear:
                     x = panel_x + math.copysign(clear, x - panel_x if x != panel_x else 1.0)
-                    if abs(x) > ix - spec.radius:
+                    if abs(x) > side_room:
                         x = panel_x - math.copysign(clear, x - panel_x)
             return np.array([x, y])
         x = -ix + reach if edge == "left" else ix - reach
-        candidates = np.linspace(-0.18, 0.1, 15)
+        candidates = np.linspace(-0.18, 0.04, 12)  # clear of the near rim and the panel
         gap = np.hypot(x - other[0], candidates - other[1]) - other_spec.radius - spec.radius
         cost = np.abs(candidates - obj[1]) - 10 * np.minimum(gap - 0.03, 0)
         return np.array([x, candidates[int(np.argmin(cost))] + 0.3 * style.place_shift])
-

@@ -209,5 +209,7 @@ def object_sets(seed: int = LIBRARY_SEED) -> tuple[ObjectSet, ...]:
 def object_set(index: int, seed: int = LIBRARY_SEED) -> ObjectSet:
     sets = object_sets(seed)
     if not 0 <= index < len(sets):
-        raise ValueError(f"object set {index} out of range: the library has sets 0..{len(sets) - 1}")
+        raise ValueError(
+            f"object set {index} out of range: the library has sets 0..{len(sets) - 1}"
+        )
     return sets[index]

@@ -105,3 +105,6 @@ class SceneIds:
         for i, edge in enumerate(EDGES):
             owner[geom(f"edge_{edge}")] = self.EDGE0 + i
         self.geom_owner = owner
+        # geom pair -> contact code (low owner * 16 + high owner), one lookup per contact
+        low, high = np.minimum.outer(owner, owner), np.maximum.outer(owner, owner)
+        self.pair_code = low * 16 + high

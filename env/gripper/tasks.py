@@ -161,5 +161,7 @@ def task_suite(seed: int = 0) -> list[tuple[str, GripperTask]]:
     for objects in object_sets():
         for family in FAMILIES:
             for task_type in TASK_TYPES:
-                tasks.append((objects.split, GripperTask.sample(rng, family, task_type, objects.index)))
+                tasks.append(
+                    (objects.split, GripperTask.sample(rng, family, task_type, objects.index))
+                )
     return tasks

@@ -1,0 +1,47 @@
+"""The scene camera's frames as vision policies see them: cropped, then resized to 100x100.
+
+The one place this happens (paper section 4.2: "we crop and resize image observations from
+300x220 to 100x100"; the original code crops 200x280, at random while training and at the
+centre at test time). Works on torch tensors, so it runs on the GPU with the policy.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+
+FRAME_SIZE = (220, 300)  # height, width of the scene camera
+CROP_SIZE = (200, 280)
+POLICY_SIZE = (100, 100)
+
+
+def crop_and_resize(frames: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
+    """(..., 3, 220, 300) frames (uint8 or float in [0, 1]) -> (..., 3, 100, 100) floats.
+
+    With ``generator`` every frame gets its own random crop (training augmentation);
+    without, the centre crop (evaluation).
+    """
+    if tuple(frames.shape[-2:]) != FRAME_SIZE or frames.shape[-3] != 3:
+        raise ValueError(
+            f"crop_and_resize: expected (..., 3, 220, 300) frames, got {tuple(frames.shape)}"
+        )
+    lead = frames.shape[:-3]
+    images = frames.reshape(-1, 3, *FRAME_SIZE)
+    images = images.float() / 255.0 if images.dtype == torch.uint8 else images.float()
+    (h, w), (ch, cw) = FRAME_SIZE, CROP_SIZE
+    n = images.shape[0]
+    if generator is None:
+        top = torch.full((n,), (h - ch) // 2)
+        left = torch.full((n,), (w - cw) // 2)
+    else:
+        top = torch.randint(0, h - ch + 1, (n,), generator=generator)
+        left = torch.randint(0, w - cw + 1, (n,), generator=generator)
+    rows = (top[:, None] + torch.arange(ch)).to(images.device)  # (n, ch)
+    cols = (left[:, None] + torch.arange(cw)).to(images.device)  # (n, cw)
+    batch = torch.arange(n, device=images.device)[:, None, None]
+    crops = images.permute(0, 2, 3, 1)[batch, rows[:, :, None], cols[:, None, :]]  # (n, ch, cw, 3)
+    crops = crops.permute(0, 3, 1, 2)
+    resized = F.interpolate(
+        crops, size=POLICY_SIZE, mode="bilinear", antialias=True, align_corners=False
+    )
+    return resized.reshape(*lead, 3, *POLICY_SIZE)

@@ -1,0 +1,112 @@
+"""The gripper demonstrations stage: paper protocol, stock LeRobot loading, determinism."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+import torch
+from conftest import ROOT
+
+from env.gripper.outcomes import OUTCOMES
+from env.gripper.tasks import FAMILIES
+from pipeline.config import load_config
+from pipeline.lerobot_io import read_columns
+from pipeline.runner import run
+from pipeline.tasks import read_tasks
+
+
+@pytest.fixture(scope="module")
+def gripper_demos(tmp_path_factory):
+    out = tmp_path_factory.mktemp("gripper")
+    config = load_config(ROOT / "stages.yaml", "smoke")
+    paths = run(config, out, ["gripper_demos"], quiet=True, log=lambda *_: None)
+    return config, out, paths["gripper_demos"]
+
+
+def test_paper_protocol_and_task_table(gripper_demos):
+    config, _, root = gripper_demos
+    params = config.stages["gripper_demos"].params
+    n_sets = params["train_sets"] + params["val_sets"] + params["test_sets"]
+    header, tasks = read_tasks(root)
+    assert header["env_id"] == "wtl/Gripper-v0" and len(tasks) == 8 * n_sets
+    assert {t.split for t in tasks} == {"meta_train", "meta_val", "meta_test"}
+    assert {(t.facts["family"], t.facts["task_type"]) for t in tasks} == {
+        (f, k) for f in FAMILIES for k in (1, 2)
+    }
+    assert all(len(t.facts["objects"]) == 2 and "layout_seed" in t.facts for t in tasks)
+    columns = read_columns(
+        root,
+        [
+            "episode_index",
+            "episode_in_task",
+            "arrangement",
+            "next.success",
+            "outcome",
+            "object_set",
+            "task_id",
+        ],  # fmt: skip
+    )
+    first = np.r_[True, np.diff(columns["episode_index"]) != 0]
+    # demo 0 in the original layout, demo 1 in the swapped one
+    np.testing.assert_array_equal(columns["arrangement"][first], columns["episode_in_task"][first])
+    ends = np.r_[first[1:], True]
+    assert columns["next.success"][ends].mean() >= 0.9  # the expert, on a handful of tasks
+    labels = columns["outcome"][ends]
+    np.testing.assert_array_equal(
+        labels == OUTCOMES.index("success"), columns["next.success"][ends]
+    )
+    by_task = {t.task_id: t for t in tasks}
+    assert all(
+        by_task[int(i)].facts["object_set"] == int(s)
+        for i, s in zip(columns["task_id"][first], columns["object_set"][first], strict=True)
+    )
+
+
+def test_loads_in_stock_lerobot(gripper_demos):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    _, _, root = gripper_demos
+    dataset = LeRobotDataset("wtl/gripper_demos", root=root)
+    _, tasks = read_tasks(root)
+    assert dataset.num_episodes == 2 * len(tasks)
+    batch = next(iter(torch.utils.data.DataLoader(dataset, batch_size=8, shuffle=True)))
+    assert batch["observation.state"].shape == (8, 25) and batch["action"].shape == (8, 7)
+    assert batch["episode_facts"].shape == (8, 18)
+    assert "gripper task" in batch["task"][0]
+    info = json.loads((root / "meta" / "info.json").read_text())
+    assert info["fps"] == 10 and info["robot_type"] == "wtl_floating_gripper_7dof"
+    assert info["features"]["observation.state"]["names"][7] == "object0_x"
+
+
+def test_deterministic_from_the_seed(gripper_demos, tmp_path):
+    config, _, root = gripper_demos
+    again = run(config, tmp_path, ["gripper_demos"], quiet=True, log=lambda *_: None)
+    assert again["gripper_demos"].name == root.name
+    keys = ["observation.state", "action", "episode_facts"]
+    a, b = read_columns(root, keys), read_columns(again["gripper_demos"], keys)
+    for key in keys:
+        np.testing.assert_array_equal(a[key], b[key])
+    shutil.rmtree(tmp_path)
+
+
+def test_images_preset_writes_scene_video(tmp_path):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    stages = tmp_path / "stages.yaml"
+    stages.write_text(
+        "stages:\n  gripper_demos:\n    fn: gripper_demos\n    params: {train_sets: 1, "
+        "val_sets: 0, test_sets: 0, images: true, batch_envs: 8}\n"
+    )
+    config = load_config(stages)
+    root = run(config, tmp_path / "out", quiet=True, log=lambda *_: None)["gripper_demos"]
+    assert list((root / "videos" / "observation.images.scene").glob("chunk-*/file-*.mp4"))
+    dataset = LeRobotDataset("wtl/gripper_demos", root=root)
+    item = dataset[3]
+    frame = item["observation.images.scene"]
+    assert frame.shape == (3, 220, 300) and 0.05 < float(frame.mean()) < 0.95
+    assert item["observation.state"].shape == (25,)
+    card = (root / "README.md").read_text()
+    assert "observation.images.scene" in card
