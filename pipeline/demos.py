@@ -11,12 +11,15 @@ from pipeline.rollout import episode_seed, make_vector_env, rollout_in_batches
 from pipeline.suites import Suite
 from pipeline.tasks import SPLITS, TaskRecord, split_ranges, write_tasks
 
+MAX_RETRIES = 3  # a failed demonstration is re-recorded from a new reset seed, this often
+
 
 @dataclass
 class DemoRun:
     """What a demos stage needs to say in its card."""
 
     splits: list[dict]  # per split: name, episodes, tasks, success
+    retried: int  # demonstrations that failed at first and were re-recorded
 
 
 def record_demonstrations(
@@ -31,7 +34,8 @@ def record_demonstrations(
     """Roll out ``suite``'s expert ``demos_per_task`` times per task and write the dataset.
 
     Demonstration k of a task runs in ``suite.demonstration_task(facts, k)``; its reset seed
-    depends only on (seed, task id, k). Episodes are written task by task, splits in order.
+    depends only on (seed, task id, k) and, for a re-recording after a failure, the attempt.
+    Episodes are written task by task, splits in order.
     """
     if demos_per_task < 2:
         raise ValueError(f"{ctx.stage}.demos_per_task: meta-training needs at least 2 per task")
@@ -52,17 +56,33 @@ def record_demonstrations(
     bar = ctx.progress(len(jobs), "demos", unit="ep")
     successes: dict[str, list[bool]] = {split: [] for split in SPLITS}
     # write batch by batch: image episodes are too big to hold all at once
-    width = envs.num_envs
-    for start in range(0, len(jobs), width):
-        index = list(range(start, min(start + width, len(jobs))))
-        episodes = rollout_in_batches(
+    width, retried = envs.num_envs, 0
+
+    def demonstrate(index: list[int], attempt: int) -> list:
+        seeds = [episode_seed(seed, jobs[i][0].task_id, jobs[i][1]) for i in index]
+        if attempt:
+            seeds = [episode_seed(s, attempt) for s in seeds]
+        return rollout_in_batches(
             envs,
-            lambda batch, index=index: expert.batch_policy([env_tasks[index[i]] for i in batch]),
+            lambda batch: expert.batch_policy([env_tasks[index[i]] for i in batch]),
             [env_tasks[i] for i in index],
-            [episode_seed(seed, jobs[i][0].task_id, jobs[i][1]) for i in index],
+            seeds,
             suite.max_steps,
             info_keys=suite.info_keys,
         )
+
+    for start in range(0, len(jobs), width):
+        index = list(range(start, min(start + width, len(jobs))))
+        episodes = demonstrate(index, 0)
+        for attempt in range(1, MAX_RETRIES + 1):
+            failed = [j for j, episode in enumerate(episodes) if not episode.success]
+            if not failed:
+                break
+            retried += len(failed) if attempt == 1 else 0
+            for j, episode in zip(
+                failed, demonstrate([index[j] for j in failed], attempt), strict=True
+            ):
+                episodes[j] = episode
         for i, episode in zip(index, episodes, strict=True):
             record, k = jobs[i]
             record.episodes.append(writer.num_episodes)
@@ -83,4 +103,4 @@ def record_demonstrations(
         for split in SPLITS
         if successes[split]
     ]
-    return DemoRun(rows)
+    return DemoRun(rows, retried)

@@ -53,7 +53,7 @@ def test_paper_protocol_and_task_table(gripper_demos):
     # demo 0 in the original layout, demo 1 in the swapped one
     np.testing.assert_array_equal(columns["arrangement"][first], columns["episode_in_task"][first])
     ends = np.r_[first[1:], True]
-    assert columns["next.success"][ends].mean() >= 0.9  # the expert, on a handful of tasks
+    assert columns["next.success"][ends].all()  # failed demos are re-recorded
     labels = columns["outcome"][ends]
     np.testing.assert_array_equal(
         labels == OUTCOMES.index("success"), columns["next.success"][ends]

@@ -89,6 +89,7 @@ def gripper_demos(params: GripperDemosParams, ctx) -> None:
             "env": ENV_ID,
             "demonstrations per task": params.demos_per_task,
             "tasks": len(tasks),
+            "failed demonstrations re-recorded (new reset seed)": run.retried,
             "images": "scene camera 300x220 (video)" if params.images else "none (state only)",
         },
         tags=["gripper", "demonstrations", "manipulation"],

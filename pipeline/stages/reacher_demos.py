@@ -70,6 +70,10 @@ def reacher_demos(params: ReacherDemosParams, ctx) -> None:
         lineage=ctx.lineage,
         feature_docs=FEATURE_DOCS,
         splits=run.splits,
-        summary={"env": ENV_ID, "demonstrations per task": params.demos_per_task},
+        summary={
+            "env": ENV_ID,
+            "demonstrations per task": params.demos_per_task,
+            "failed demonstrations re-recorded (new reset seed)": run.retried,
+        },
         tags=["reacher", "demonstrations"],
     )
