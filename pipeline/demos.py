@@ -12,6 +12,7 @@ from pipeline.suites import Suite
 from pipeline.tasks import SPLITS, TaskRecord, split_ranges, write_tasks
 
 MAX_RETRIES = 3  # a failed demonstration is re-recorded from a new reset seed, this often
+RETRY_ENVS = 4
 
 
 @dataclass
@@ -57,13 +58,15 @@ def record_demonstrations(
     successes: dict[str, list[bool]] = {split: [] for split in SPLITS}
     # write batch by batch: image episodes are too big to hold all at once
     width, retried = envs.num_envs, 0
+    # re-recordings are few: a narrow vector env, so they do not pay for a full batch
+    retry_envs = make_vector_env(suite.env_id, min(RETRY_ENVS, width), **env_kwargs)
 
     def demonstrate(index: list[int], attempt: int) -> list:
         seeds = [episode_seed(seed, jobs[i][0].task_id, jobs[i][1]) for i in index]
         if attempt:
             seeds = [episode_seed(s, attempt) for s in seeds]
         return rollout_in_batches(
-            envs,
+            retry_envs if attempt else envs,
             lambda batch: expert.batch_policy([env_tasks[index[i]] for i in batch]),
             [env_tasks[i] for i in index],
             seeds,
@@ -91,6 +94,7 @@ def record_demonstrations(
             successes[record.split].append(episode.success)
         bar.update(len(index))
     envs.close()
+    retry_envs.close()
     writer.finalize(splits=split_ranges(tasks))
     write_tasks(ctx.output, suite.env_id, tasks, kind="demonstrations")
     rows = [
