@@ -13,9 +13,10 @@ import numpy as np
 from env.gripper.env import ACT_DIM, FRAME_SKIP, IMAGE_SIZE, STATE_DIM
 from env.gripper.outcomes import FACT_NAMES, N_FACTS, OUTCOMES, classify
 from env.gripper.tasks import ARRANGEMENTS, FAMILIES, GripperTask
+from pipeline.episode_columns import BASE_DOCS, base_features, base_frames, scalar
 from pipeline.lerobot_io import constant_column
 from pipeline.rollout import Episode
-from pipeline.tasks import SPLITS, TaskRecord
+from pipeline.tasks import TaskRecord
 
 FPS = round(1 / (FRAME_SKIP * 0.005))  # 10 Hz control
 ROBOT_TYPE = "wtl_floating_gripper_7dof"
@@ -30,18 +31,11 @@ ACTION_NAMES = ["x", "y", "z", "rx", "ry", "rz", "fingers"]
 
 
 def gripper_features(extra: dict[str, dict] | None = None, images: bool = False) -> dict:
-    def scalar(dtype: str) -> dict:
-        return {"dtype": dtype, "shape": (1,), "names": None}
-
     features = {
-        "observation.state": {"dtype": "float32", "shape": (STATE_DIM,), "names": STATE_NAMES},
-        "action": {"dtype": "float32", "shape": (ACT_DIM,), "names": ACTION_NAMES},
-        "next.reward": scalar("float32"),
-        "next.done": scalar("bool"),
-        "next.success": scalar("bool"),
-        "task_id": scalar("int64"),
-        "split": scalar("int64"),
-        "episode_in_task": scalar("int64"),
+        **base_features(
+            {"dtype": "float32", "shape": (STATE_DIM,), "names": STATE_NAMES},
+            {"dtype": "float32", "shape": (ACT_DIM,), "names": ACTION_NAMES},
+        ),
         "family": scalar("int64"),
         "task_type": scalar("int64"),
         "object_set": scalar("int64"),
@@ -63,17 +57,14 @@ def gripper_features(extra: dict[str, dict] | None = None, images: bool = False)
 
 
 FEATURE_DOCS = {
+    **BASE_DOCS,
     "observation.state": "gripper position, axis-angle orientation and finger opening (7); "
     "object 0 and 1 positions and axis-angles (12, slot order = the object set's order); "
     "red and blue button positions (6)",
     "action": "commanded gripper position (3), axis-angle orientation (3), finger opening "
     "in [0, 1] (1)",
     "next.reward": "1 on the step that succeeds (the episode ends there), else 0",
-    "next.done": "last step of the episode",
     "next.success": "the task's success check after this step (appendix A.3)",
-    "task_id": "meta-learning task id (see meta/wtl_tasks.json)",
-    "split": f"task split: {', '.join(f'{i} = {s}' for i, s in enumerate(SPLITS))}",
-    "episode_in_task": "k-th episode of this task in this dataset",
     "family": f"task family: {', '.join(f'{i} = {f}' for i, f in enumerate(FAMILIES))}",
     "task_type": "1 = by side / place, 2 = by identity (appendix A.2)",
     "object_set": "the task's object set (its two objects are named in the task table)",
@@ -109,14 +100,7 @@ def episode_frames(
     if isinstance(observations, dict):
         images, observations = observations["pixels"], observations["environment_state"]
     frames = {
-        "observation.state": observations.astype(np.float32),
-        "action": episode.actions.astype(np.float32),
-        "next.reward": episode.rewards.astype(np.float32)[:, None],
-        "next.done": episode.dones[:, None],
-        "next.success": episode.successes[:, None],
-        "task_id": constant_column(task.task_id, n, np.int64),
-        "split": constant_column(SPLITS.index(task.split), n, np.int64),
-        "episode_in_task": constant_column(k, n, np.int64),
+        **base_frames(episode, observations, task, k),
         "family": constant_column(FAMILIES.index(env_task.family), n, np.int64),
         "task_type": constant_column(env_task.task_type, n, np.int64),
         "object_set": constant_column(env_task.object_set, n, np.int64),
