@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from pipeline.config import DEFAULT_PRESET, ConfigError, load_config
+from pipeline.viz_command import add_arguments as viz_arguments
 
 DEFAULT_CONFIG = "stages.yaml"
 DEFAULT_OUT = "outputs"
@@ -73,6 +74,16 @@ def cmd_stages(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_viz(args: argparse.Namespace) -> int:
+    from pipeline.viz_command import run_viz
+
+    try:
+        return run_viz(args)
+    except ValueError as err:  # a bad --episode / --task / dataset kind: say which
+        print(f"wtl: error: {err}", file=sys.stderr)
+        return 2
+
+
 def cmd_gc(args: argparse.Namespace) -> int:
     from pipeline.runner import garbage
 
@@ -117,6 +128,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="evaluate saved policies on meta-test tasks (lerobot-eval style draccus flags: "
         "--policy.path= --env.type= --eval.n_episodes= --output_dir=)",
     )
+
+    p = sub.add_parser(
+        "viz",
+        help="a dataset or stage in the rerun viewer: an episode, a task's demo/trial/re-trial, "
+        "or the outcome matrix (--save FILE.rrd offline, --serve on 127.0.0.1)",
+    )
+    _pipeline_args(p)
+    viz_arguments(p)
+    p.set_defaults(func=cmd_viz)
 
     p = sub.add_parser("gc", help="remove outputs that no declared preset points at")
     _pipeline_args(p)

@@ -16,6 +16,7 @@ from env.gripper.tasks import ARRANGEMENTS, FAMILIES, GripperTask
 from pipeline.episode_columns import BASE_DOCS, base_features, base_frames, scalar
 from pipeline.lerobot_io import constant_column
 from pipeline.rollout import Episode
+from pipeline.scene_points import ScenePoints, to_view
 from pipeline.tasks import TaskRecord
 
 FPS = round(1 / (FRAME_SKIP * 0.005))  # 10 Hz control
@@ -116,3 +117,29 @@ def episode_frames(
     if images is not None:
         frames[IMAGE_KEY] = images
     return frames
+
+
+TABLE_CORNERS = np.array([[-0.38, -0.28], [0.38, -0.28], [0.38, 0.28], [-0.38, 0.28]])
+
+
+def scene_sketch(states: np.ndarray) -> dict[str, ScenePoints]:
+    """Top-down view of gripper states: table corners, gripper, objects, buttons."""
+    n = len(states)
+    things = np.stack(
+        [states[:, 0:2], states[:, 7:9], states[:, 13:15], states[:, 19:21], states[:, 22:24]],
+        axis=1,
+    )
+    return {
+        "table": ScenePoints(
+            to_view(np.broadcast_to(TABLE_CORNERS, (n, 4, 2))),
+            [4] * 4,
+            [(140, 100, 60)] * 4,
+            ["near left", "near right", "far right", "far left"],
+        ),
+        "things": ScenePoints(
+            to_view(things),
+            [12, 35, 35, 20, 20],
+            [(40, 40, 45), (230, 130, 30), (140, 60, 160), (220, 40, 30), (30, 80, 220)],
+            ["gripper", "object 0", "object 1", "red button", "blue button"],
+        ),
+    }

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from env.reacher import ACT_DIM, OBS_DIM
+from env.reacher import ACT_DIM, LINK_LENGTHS, OBS_DIM
 from pipeline.episode_columns import BASE_DOCS, base_features, base_frames, scalar
 from pipeline.lerobot_io import constant_column
 from pipeline.rollout import Episode
+from pipeline.scene_points import ScenePoints, to_view
 from pipeline.tasks import TaskRecord
 
 FPS = 50  # the env's control rate (frame_skip 2 x 0.01 s)
@@ -66,4 +67,23 @@ def episode_frames(
         "target_index": constant_column(task.facts["target"], n, np.int64),
         "reversed": np.tile(np.asarray(task.facts["reversed"], dtype=bool), (n, 1)),
         **extra,
+    }
+
+
+def scene_sketch(states: np.ndarray) -> dict[str, ScenePoints]:
+    """Top-down view of reacher states: the arm (base, elbow, tip) and the two targets."""
+    n = len(states)
+    elbow = LINK_LENGTHS[0] * np.stack([states[:, 0], states[:, 2]], axis=-1)
+    arm = np.stack([np.zeros((n, 2)), elbow, states[:, 10:12]], axis=1)
+    targets = states[:, 4:8].reshape(n, 2, 2)
+    return {
+        "arm": ScenePoints(
+            to_view(arm),
+            [8, 6, 10],
+            [(60, 60, 70), (0, 100, 150), (0, 200, 150)],
+            ["base", "elbow", "tip"],
+        ),
+        "targets": ScenePoints(
+            to_view(targets), [12, 12], [(230, 50, 50), (50, 80, 230)], ["target 0", "target 1"]
+        ),
     }

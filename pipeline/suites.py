@@ -32,6 +32,8 @@ class Suite:
     # layout, every later episode in a swapped one)
     demo_task: Callable[[dict, int], Any] | None = None
     info_keys: tuple[str, ...] = ()  # per-step info entries episode_frames needs
+    scene_sketch: Callable[[Any], dict] | None = None  # states -> named ScenePoints (viewers)
+    outcome_labels: tuple[str, ...] | None = None  # names of the datasets' `outcome` values
 
     def demonstration_task(self, facts: dict, k: int) -> Any:
         return self.demo_task(facts, k) if self.demo_task else self.task_from_facts(facts)
@@ -59,12 +61,14 @@ def _reacher() -> Suite:
         metric="return",
         sample_task=lambda rng: ReacherTask.sample(rng).to_dict(),
         group_of=group,
+        scene_sketch=reacher_data.scene_sketch,
     )
 
 
 def _gripper() -> Suite:
     from env.gripper.env import MAX_EPISODE_STEPS
     from env.gripper.expert import GripperExpert
+    from env.gripper.outcomes import OUTCOMES
     from env.gripper.tasks import FAMILIES, TASK_TYPES, GripperTask
     from pipeline import gripper_data
 
@@ -97,6 +101,8 @@ def _gripper() -> Suite:
         group_of=lambda facts: str(facts["family"]),
         demo_task=demo_task,
         info_keys=gripper_data.INFO_KEYS,
+        scene_sketch=gripper_data.scene_sketch,
+        outcome_labels=OUTCOMES,
     )
 
 

@@ -21,3 +21,15 @@ def smoke_demos(tmp_path_factory):
     config = load_config(ROOT / "stages.yaml", "smoke")
     paths = run(config, out, ["reacher_demos"], quiet=True, log=lambda *_: None)
     return config, out, paths["reacher_demos"]
+
+
+@pytest.fixture(scope="session")
+def smoke_pipeline(tmp_path_factory):
+    """The whole pipeline at the smoke preset, run once per test session."""
+    from pipeline.config import load_config
+    from pipeline.runner import run
+
+    out = tmp_path_factory.mktemp("pipeline")
+    config = load_config(ROOT / "stages.yaml", "smoke")
+    paths = run(config, out, quiet=True, log=lambda *_: None)
+    return config, out, paths

@@ -3,22 +3,11 @@
 import json
 
 import numpy as np
-import pytest
-from conftest import ROOT
 
 from pipeline.cli import main
-from pipeline.config import load_config
 from pipeline.episode_bank import load_episode_bank
-from pipeline.runner import run, status
+from pipeline.runner import status
 from pipeline.tasks import read_tasks
-
-
-@pytest.fixture(scope="module")
-def smoke_pipeline(tmp_path_factory):
-    out = tmp_path_factory.mktemp("pipeline")
-    config = load_config(ROOT / "stages.yaml", "smoke")
-    paths = run(config, out, quiet=True, log=lambda *_: None)
-    return config, out, paths
 
 
 def test_every_stage_materialised_and_up_to_date(smoke_pipeline):

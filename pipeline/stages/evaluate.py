@@ -23,9 +23,11 @@ from pipeline.results import RESULTS_FILE
 from pipeline.rollout import make_vector_env
 from pipeline.suites import get_suite
 from pipeline.tasks import TaskRecord, split_ranges, write_tasks
+from pipeline.viz import write_summary_recording
 from policies.factory import load_policy
 
 POLICY_METHODS = ("bc", "mil", "wtl_trial", "wtl")
+SUMMARY_RECORDING = "summary.rrd"
 
 ROLLOUT_FEATURES = {
     name: {"dtype": dtype, "shape": (1,), "names": None}
@@ -57,6 +59,7 @@ class EvaluateParams:
     batch_envs: int = 200
     device: str = "cpu"
     seed: int = 0
+    summary_recording: bool = False  # also write summary.rrd: the outcome matrix in rerun
 
 
 def meta_test_demos(bank, split: str, n_tasks: int) -> Demos:
@@ -213,6 +216,8 @@ def evaluate(params: EvaluateParams, ctx) -> None:
         ctx.output / "figure4.png",
         title=f"{suite.name}: meta-test {suite.metric} after one demo (+ one trial)",
     )
+    if params.summary_recording:
+        write_summary_recording(ctx.output, ctx.output / SUMMARY_RECORDING)
     render_card(
         ctx.output,
         repo_id=f"wtl/{ctx.stage}",
@@ -223,6 +228,11 @@ def evaluate(params: EvaluateParams, ctx) -> None:
             "demonstration, WTL's trial with pi_I (phase `trial`), its re-trial with pi_II "
             "(phase `retrial`), and one episode each of BC, MIL and the scripted expert. "
             "Results are in `meta/wtl_results.json`, the learning curve in `figure4.png`."
+            + (
+                f" `{SUMMARY_RECORDING}` is the WTL outcome matrix for the rerun viewer."
+                if params.summary_recording
+                else ""
+            )
         ),
         lineage=ctx.lineage,
         feature_docs={**suite.feature_docs, **ROLLOUT_DOCS},

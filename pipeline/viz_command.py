@@ -1,0 +1,127 @@
+"""`wtl viz`: a dataset (or a stage's current output) in the rerun viewer.
+
+Without --save or --serve it spawns the native viewer as rerun does. --save writes an .rrd
+offline (no viewer, no network). --serve writes the recording to an .rrd and serves it with
+the rerun CLI's web viewer bound to 127.0.0.1 only (`rerun --serve-web --bind 127.0.0.1`; the
+Python serve helpers bind 0.0.0.0).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+LOOPBACK = "127.0.0.1"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("target", help="a dataset directory, or a stage name (its current output)")
+    what = parser.add_mutually_exclusive_group()
+    what.add_argument("--episode", type=int, help="one episode (any dataset)")
+    what.add_argument("--task", type=int, help="demo, trial and re-trial of a meta-test task")
+    what.add_argument(
+        "--matrix", action="store_true", help="the outcome matrix (default for evaluations)"
+    )
+    parser.add_argument(
+        "--seed", type=int, help="with --task: the policy seed (default: the first)"
+    )
+    parser.add_argument("--save", type=Path, help="write FILE.rrd, no viewer")
+    parser.add_argument("--serve", action="store_true", help="serve the web viewer on 127.0.0.1")
+    parser.add_argument("--web-port", type=int, default=9090, help="with --serve: HTTP port")
+    parser.add_argument("--grpc-port", type=int, default=9876, help="with --serve: gRPC port")
+
+
+def resolve_target(target: str, args: argparse.Namespace) -> Path:
+    path = Path(target)
+    if path.is_dir():
+        return path
+    from pipeline.config import load_config
+    from pipeline.runner import output_path
+
+    config = load_config(args.config, args.preset)
+    if target not in config.stages:
+        raise FileNotFoundError(
+            f"wtl viz: {target!r} is neither a directory nor a stage of {args.config} "
+            f"(stages: {', '.join(config.stages)})"
+        )
+    return output_path(config, args.out, target)
+
+
+def build_recording(view, args: argparse.Namespace, rec) -> str:
+    """Log what the arguments ask for into ``rec``; return a short description."""
+    from pipeline.viz import episode_recording, is_evaluation, matrix_recording, task_recording
+
+    if args.task is not None:
+        task_recording(view, args.task, rec, seed=args.seed)
+        return f"task {args.task}: demo, trial, re-trial"
+    if args.matrix or (args.episode is None and is_evaluation(view)):
+        counts = matrix_recording(view, rec)
+        return f"outcome matrix of {int(counts.sum())} trial / re-trial pairs"
+    episode = args.episode or 0
+    episode_recording(view, episode, rec)
+    return f"episode {episode}"
+
+
+def run_viz(args: argparse.Namespace) -> int:
+    import rerun as rr
+
+    from pipeline.viz import DatasetView
+
+    root = resolve_target(args.target, args)
+    view = DatasetView.open(root)
+    rec = rr.RecordingStream(
+        f"wtl/{root.parent.name}", recording_id=f"{root.parent.name}-{root.name}"
+    )
+    rrd = args.save
+    if args.serve and rrd is None:
+        rrd = Path(tempfile.mkdtemp(prefix="wtl-viz-")) / "recording.rrd"
+    if rrd is None:
+        rec.spawn()
+        build_recording(view, args, rec)
+        rec.flush()
+        return 0
+    # written next to the target and renamed into place: a failed run leaves no .rrd
+    rrd.parent.mkdir(parents=True, exist_ok=True)
+    partial = rrd.with_name(f".{rrd.name}.partial-{os.getpid()}")
+    rec.save(partial)
+    try:
+        what = build_recording(view, args, rec)
+        rec.flush()
+        rec.disconnect()
+        partial.replace(rrd)
+    finally:
+        partial.unlink(missing_ok=True)
+    print(f"wrote {rrd} ({what})")
+    if args.serve:
+        return serve(rrd, args.web_port, args.grpc_port)
+    return 0
+
+
+def serve(rrd: Path, web_port: int, grpc_port: int) -> int:
+    """The rerun CLI's web viewer for ``rrd``, on loopback only, until interrupted."""
+    rerun = Path(sys.executable).parent / "rerun"
+    command = [
+        str(rerun),
+        "--serve-web",
+        "--bind",
+        LOOPBACK,
+        "--web-viewer-port",
+        str(web_port),
+        "--port",
+        str(grpc_port),
+        str(rrd),
+    ]
+    print(f"serving http://{LOOPBACK}:{web_port} (Ctrl-C to stop)", flush=True)
+    process = subprocess.Popen(command, env={**os.environ, "RERUN_DISABLE_TELEMETRY": "1"})
+    # a TERM to us (timeout, kill) stops the server too, never leaving it behind
+    signal.signal(signal.SIGTERM, lambda *_: process.terminate())
+    try:
+        return process.wait()
+    except KeyboardInterrupt:
+        process.terminate()
+        return process.wait()
