@@ -84,6 +84,40 @@ def cmd_viz(args: argparse.Namespace) -> int:
         return 2
 
 
+def cmd_push(args: argparse.Namespace) -> int:
+    from pipeline.remotes import SyncError
+    from pipeline.sync import push
+
+    try:
+        print(
+            push(
+                load_config(args.config, args.preset),
+                args.out,
+                args.stage,
+                args.repo_id,
+                args.remote,
+            )
+        )
+    except SyncError as err:
+        print(f"wtl push: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def cmd_pull(args: argparse.Namespace) -> int:
+    from pipeline.remotes import SyncError
+    from pipeline.sync import pull
+
+    config = load_config(args.config, args.preset)
+    try:
+        _, report = pull(config, args.out, args.repo_id, args.revision, args.remote)
+    except SyncError as err:
+        print(f"wtl pull: error: {err}", file=sys.stderr)
+        return 2
+    print(report)
+    return 0
+
+
 def cmd_gc(args: argparse.Namespace) -> int:
     from pipeline.runner import garbage
 
@@ -137,6 +171,20 @@ def build_parser() -> argparse.ArgumentParser:
     _pipeline_args(p)
     viz_arguments(p)
     p.set_defaults(func=cmd_viz)
+
+    p = sub.add_parser("push", help="publish a stage's dataset, tagged with its version")
+    p.add_argument("stage", metavar="STAGE")
+    p.add_argument("--repo-id", required=True, help="ORG/NAME")
+    p.add_argument("--remote", help="a git+LFS remote (URL or path); default: the HF hub")
+    _pipeline_args(p)
+    p.set_defaults(func=cmd_push)
+
+    p = sub.add_parser("pull", help="download a stage dataset by tag, verify it, place it")
+    p.add_argument("repo_id", metavar="ORG/NAME")
+    p.add_argument("--revision", required=True, help="a stage version tag (or v3.0)")
+    p.add_argument("--remote", help="a git+LFS remote (URL or path); default: the HF hub")
+    _pipeline_args(p)
+    p.set_defaults(func=cmd_pull)
 
     p = sub.add_parser("gc", help="remove outputs that no declared preset points at")
     _pipeline_args(p)

@@ -1,0 +1,76 @@
+"""The Hugging Face Hub as a dataset store, through huggingface_hub (what LeRobot's own push
+uses). HF_TOKEN and HF_ENDPOINT come from the environment as usual; the token is never
+printed or written anywhere by us."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from pipeline.remotes import CODEBASE_TAG, RemoteFile, SyncError
+
+REPO_TYPE = "dataset"
+
+
+class HubRemote:
+    def __init__(self, repo_id: str):
+        from huggingface_hub import HfApi
+
+        self.repo_id = repo_id
+        self.api = HfApi()
+
+    def __str__(self) -> str:
+        return f"{self.api.endpoint}/datasets/{self.repo_id}"
+
+    def _tags(self) -> set[str]:
+        from huggingface_hub.errors import RepositoryNotFoundError
+
+        try:
+            refs = self.api.list_repo_refs(self.repo_id, repo_type=REPO_TYPE)
+        except RepositoryNotFoundError:
+            return set()
+        return {t.name for t in refs.tags}
+
+    def published(self, tag: str) -> dict[str, RemoteFile] | None:
+        if tag not in self._tags():
+            return None
+        files = {}
+        for entry in self.api.list_repo_tree(
+            self.repo_id, recursive=True, expand=True, revision=tag, repo_type=REPO_TYPE
+        ):
+            if not hasattr(entry, "size") or entry.path == ".gitattributes":
+                continue  # folders
+            lfs = getattr(entry, "lfs", None)
+            if lfs:
+                sha256 = lfs["sha256"] if isinstance(lfs, dict) else lfs.sha256
+                files[entry.path] = RemoteFile(int(entry.size), sha256, None)
+            else:
+                files[entry.path] = RemoteFile(int(entry.size), None, entry.blob_id)
+        return files
+
+    def publish(self, root: Path, tag: str, message: str) -> None:
+        from huggingface_hub.errors import HfHubHTTPError
+
+        self.api.create_repo(self.repo_id, repo_type=REPO_TYPE, exist_ok=True)
+        commit = self.api.upload_folder(
+            repo_id=self.repo_id, folder_path=root, repo_type=REPO_TYPE, commit_message=message
+        )
+        self.api.create_tag(self.repo_id, tag=tag, revision=commit.oid, repo_type=REPO_TYPE)
+        try:  # LeRobot's codebase tag follows the newest push (as its push_to_hub does)
+            self.api.delete_tag(self.repo_id, tag=CODEBASE_TAG, repo_type=REPO_TYPE)
+        except HfHubHTTPError:
+            pass
+        self.api.create_tag(
+            self.repo_id, tag=CODEBASE_TAG, revision=commit.oid, repo_type=REPO_TYPE
+        )
+
+    def download(self, tag: str, dest: Path) -> dict[str, RemoteFile]:
+        from huggingface_hub import snapshot_download
+
+        files = self.published(tag)
+        if files is None:
+            raise SyncError(f"{self}: no tag {tag!r}")
+        snapshot_download(self.repo_id, repo_type=REPO_TYPE, revision=tag, local_dir=dest)
+        shutil.rmtree(dest / ".cache", ignore_errors=True)  # huggingface_hub's bookkeeping
+        (dest / ".gitattributes").unlink(missing_ok=True)  # the repo's, not the dataset's
+        return files

@@ -1,0 +1,256 @@
+"""`wtl push` / `wtl pull` against real remotes: a local git repository with git-lfs, and
+olah serving that repository through the hub's HTTP API on 127.0.0.1 (read path)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+from conftest import ROOT
+
+from pipeline.config import load_config
+from pipeline.dataset_files import manifest
+from pipeline.remotes import SyncError, redact
+from pipeline.runner import run, status
+from pipeline.sync import pull, push
+
+BIN = Path(sys.executable).parent
+OLAH_VENV = ROOT / ".venv-olah"
+REPO_ID = "wtl/reacher_demos"
+
+
+def git_remote(path: Path) -> Path:
+    """A non-bare repository that accepts pushes to its checked-out branch (olah reads those)."""
+    path.mkdir(parents=True)
+    subprocess.run(["git", "init", "-q", "-b", "main", str(path)], check=True)
+    subprocess.run(
+        ["git", "-C", str(path), "config", "receive.denyCurrentBranch", "updateInstead"], check=True
+    )
+    return path
+
+
+def tags(remote: Path) -> dict[str, str]:
+    done = subprocess.run(
+        ["git", "-C", str(remote), "show-ref", "--tags"], capture_output=True, text=True
+    )
+    return {
+        ref.split("/")[-1]: sha for sha, ref in (line.split() for line in done.stdout.splitlines())
+    }
+
+
+@pytest.fixture(scope="module")
+def two_versions(tmp_path_factory):
+    """The smoke reacher demos twice: seed 0 (the smoke preset) and seed 1 (another preset)."""
+    base = tmp_path_factory.mktemp("versions")
+    raw = yaml.safe_load((ROOT / "stages.yaml").read_text())
+    smoke = raw["presets"]["smoke"]
+    raw["presets"]["smoke_seed1"] = {
+        **smoke,
+        "reacher_demos": {**smoke["reacher_demos"], "seed": 1},
+    }
+    stages = base / "stages.yaml"
+    stages.write_text(yaml.safe_dump(raw))
+    configs = [load_config(stages, "smoke"), load_config(stages, "smoke_seed1")]
+    out = base / "out"
+    roots = [
+        run(c, out, ["reacher_demos"], quiet=True, log=lambda *_: None)["reacher_demos"]
+        for c in configs
+    ]
+    assert roots[0].name != roots[1].name
+    return configs, out, roots
+
+
+def test_round_trip_of_two_versions_is_byte_identical_and_up_to_date(two_versions, tmp_path):
+    configs, out, roots = two_versions
+    remote = git_remote(tmp_path / "remote")
+    for config in configs:
+        message = push(config, out, "reacher_demos", REPO_ID, str(remote))
+        assert "pushed" in message
+    assert {roots[0].name, roots[1].name, "v3.0"} <= set(tags(remote))
+    fresh = tmp_path / "collaborator"
+    for config, root in zip(configs, roots, strict=True):
+        placed, report = pull(config, fresh, REPO_ID, root.name, str(remote))
+        assert placed == fresh / "reacher_demos" / root.name and "up to date" in report
+        assert manifest(placed) == manifest(root)  # every file, byte for byte (sha256)
+        assert sorted(p.name for p in placed.rglob("*")) == sorted(p.name for p in root.rglob("*"))
+        (line,) = [s for s in status(config, fresh) if s.stage == "reacher_demos"]
+        assert line.state == "up to date"
+    assert not list(fresh.glob(".tmp-*"))
+
+
+def test_same_content_again_is_a_no_op_and_different_content_is_refused(two_versions, tmp_path):
+    configs, out, roots = two_versions
+    remote = git_remote(tmp_path / "remote")
+    push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
+    before = tags(remote)
+    assert "nothing sent" in push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
+    assert tags(remote) == before
+    # the same version with other bytes (here: an edited card) must not replace what is published
+    edited = tmp_path / "edited"
+    shutil.copytree(out, edited)
+    card = edited / "reacher_demos" / roots[0].name / "README.md"
+    card.write_text(card.read_text() + "\nedited\n")
+    with pytest.raises(SyncError, match="different content.*README.md"):
+        push(configs[0], edited, "reacher_demos", REPO_ID, str(remote))
+    assert tags(remote) == before
+
+
+@pytest.mark.parametrize("damage", ["data file", "episodes table"])
+def test_incomplete_dataset_is_refused_before_anything_is_sent(two_versions, tmp_path, damage):
+    configs, out, roots = two_versions
+    remote = git_remote(tmp_path / "remote")
+    broken = tmp_path / "broken"
+    shutil.copytree(out, broken)
+    root = broken / "reacher_demos" / roots[0].name
+    victim = (
+        next(root.glob("data/*/*.parquet")) if damage == "data file" else root / "meta" / "episodes"
+    )
+    shutil.rmtree(victim) if victim.is_dir() else victim.unlink()
+    with pytest.raises(SyncError, match="not a complete dataset"):
+        push(configs[0], broken, "reacher_demos", REPO_ID, str(remote))
+    assert tags(remote) == {}  # nothing reached the remote
+
+
+def test_tampered_remote_file_is_caught_and_never_placed(two_versions, tmp_path):
+    configs, out, roots = two_versions
+    remote = git_remote(tmp_path / "remote")
+    push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
+    # flip a byte of one LFS object on the remote (the data parquet)
+    data_file = next(roots[0].glob("data/*/*.parquet"))
+    oid = manifest(roots[0])[data_file.relative_to(roots[0]).as_posix()].sha256
+    stored = remote / ".git" / "lfs" / "objects" / oid[:2] / oid[2:4] / oid
+    stored.chmod(0o644)
+    content = bytearray(stored.read_bytes())
+    content[100] ^= 0xFF
+    stored.write_bytes(bytes(content))
+    fresh = tmp_path / "collaborator"
+    with pytest.raises(SyncError, match=data_file.name):
+        pull(configs[0], fresh, REPO_ID, roots[0].name, str(remote))
+    assert not (fresh / "reacher_demos").exists() and not list(fresh.glob(".tmp-*"))
+
+
+def test_credentials_stay_out_of_messages(two_versions, tmp_path, monkeypatch):
+    assert "s3cret" not in redact("https://user:s3cret@example.org/datasets/x")
+    assert "s3cret" not in redact("https://example.org/x?token=s3cret&y=1")
+    configs, out, _ = two_versions
+    monkeypatch.setenv("HF_TOKEN", "hf_s3cret_token")
+    message = push(configs[0], out, "reacher_demos", REPO_ID, str(git_remote(tmp_path / "r")))
+    assert "s3cret" not in message
+
+
+# -- the hub's read path, through olah ---------------------------------------------------------
+def _olah_cli() -> Path:
+    cli = OLAH_VENV / "bin" / "olah-cli"
+    if not cli.exists():  # .ci/run makes it; on a fresh dev machine, make it here (PyPI only)
+        uv = shutil.which("uv") or str(BIN / "uv")
+        subprocess.run([uv, "venv", "-q", "--python", "3.12", str(OLAH_VENV)], check=True)
+        subprocess.run(
+            [
+                uv,
+                "pip",
+                "install",
+                "-q",
+                "--python",
+                str(OLAH_VENV / "bin" / "python"),
+                "-r",
+                str(ROOT / "tests" / "servers" / "olah-requirements.txt"),
+            ],
+            check=True,
+        )
+    return cli
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def olah(tmp_path):
+    """olah in offline mode on 127.0.0.1, serving git repos under mirrors/datasets/<org>/<name>."""
+    mirrors, port = tmp_path / "mirrors", _free_port()
+    config = tmp_path / "olah.toml"
+    config.write_text(
+        f'[basic]\nhost = "127.0.0.1"\nport = {port}\nrepos-path = "{tmp_path / "cache"}"\n'
+        f'mirrors-path = ["{mirrors}"]\n\n[accessibility]\noffline = true\n'
+    )
+    process = subprocess.Popen(
+        [str(_olah_cli()), "-c", str(config)],
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", port)) == 0:
+                    break
+            assert process.poll() is None, "olah exited"
+            time.sleep(0.2)
+        yield mirrors, f"http://127.0.0.1:{port}"
+    finally:
+        os.killpg(process.pid, signal.SIGTERM)
+        process.wait(timeout=30)
+
+
+def test_pull_through_the_hub_api_loads_in_stock_lerobot(two_versions, olah, tmp_path):
+    configs, out, roots = two_versions
+    mirrors, endpoint = olah
+    remote = git_remote(mirrors / "datasets" / REPO_ID)
+    push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
+    env = {
+        **os.environ,
+        "HF_ENDPOINT": endpoint,
+        "HF_HUB_OFFLINE": "0",
+        "HF_HUB_DISABLE_PROGRESS_BARS": "1",
+    }
+    fresh = tmp_path / "collaborator"
+    pulled = subprocess.run(
+        [
+            BIN / "wtl",
+            "pull",
+            REPO_ID,
+            "--revision",
+            roots[0].name,
+            "--preset",
+            "smoke",
+            "--out",
+            str(fresh),
+            "-c",
+            str(configs[0].path),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert pulled.returncode == 0, pulled.stderr
+    assert "verified" in pulled.stdout and endpoint in pulled.stdout
+    assert manifest(fresh / "reacher_demos" / roots[0].name) == manifest(roots[0])
+    assert not (fresh / "reacher_demos" / roots[0].name / ".gitattributes").exists()
+    stock_root = str(tmp_path / "stock")
+    script = (
+        "from lerobot.datasets.lerobot_dataset import LeRobotDataset\n"
+        f"ds = LeRobotDataset({REPO_ID!r}, revision={roots[0].name!r}, root={stock_root!r})\n"
+        "print(ds.num_episodes, len(ds), tuple(ds[0]['observation.state'].shape))\n"
+    )
+    loaded = subprocess.run(
+        [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=300
+    )
+    assert loaded.returncode == 0, loaded.stderr[-2000:]
+    episodes, frames, shape = loaded.stdout.strip().split(maxsplit=2)
+    info = json.loads((roots[0] / "meta" / "info.json").read_text())
+    assert (int(episodes), int(frames)) == (info["total_episodes"], info["total_frames"])
+    assert shape == "(12,)"
