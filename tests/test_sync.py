@@ -254,3 +254,32 @@ def test_pull_through_the_hub_api_loads_in_stock_lerobot(two_versions, olah, tmp
     info = json.loads((roots[0] / "meta" / "info.json").read_text())
     assert (int(episodes), int(frames)) == (info["total_episodes"], info["total_frames"])
     assert shape == "(12,)"
+
+
+def test_hub_push_to_a_read_only_server_fails_cleanly(two_versions, olah, tmp_path):
+    """olah implements only the hub's read API: the real client's write calls reach a real
+    server and are refused; we report that and nothing else happens."""
+    configs, out, _ = two_versions
+    _, endpoint = olah
+    env = {**os.environ, "HF_ENDPOINT": endpoint, "HF_HUB_OFFLINE": "0", "HF_TOKEN": "hf_s3cret"}
+    pushed = subprocess.run(
+        [
+            BIN / "wtl",
+            "push",
+            "reacher_demos",
+            "--repo-id",
+            REPO_ID,
+            "--preset",
+            "smoke",
+            "--out",
+            str(out),
+            "-c",
+            str(configs[0].path),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert pushed.returncode == 2 and "refused" in pushed.stderr, pushed.stderr[-2000:]
+    assert "s3cret" not in pushed.stderr + pushed.stdout

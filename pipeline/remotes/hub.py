@@ -23,12 +23,14 @@ class HubRemote:
         return f"{self.api.endpoint}/datasets/{self.repo_id}"
 
     def _tags(self) -> set[str]:
-        from huggingface_hub.errors import RepositoryNotFoundError
+        from huggingface_hub.errors import HfHubHTTPError
 
         try:
             refs = self.api.list_repo_refs(self.repo_id, repo_type=REPO_TYPE)
-        except RepositoryNotFoundError:
-            return set()
+        except HfHubHTTPError as err:
+            if err.response is not None and err.response.status_code == 404:
+                return set()  # no such repository (yet)
+            raise SyncError(f"{self}: {str(err).splitlines()[0]}") from None
         return {t.name for t in refs.tags}
 
     def published(self, tag: str) -> dict[str, RemoteFile] | None:
@@ -49,6 +51,16 @@ class HubRemote:
         return files
 
     def publish(self, root: Path, tag: str, message: str) -> None:
+        from huggingface_hub.errors import HfHubHTTPError
+
+        try:
+            self._publish(root, tag, message)
+        except HfHubHTTPError as err:  # the server's own words, without our headers or token
+            raise SyncError(
+                f"{self}: the hub refused the push: {str(err).splitlines()[0]}"
+            ) from None
+
+    def _publish(self, root: Path, tag: str, message: str) -> None:
         from huggingface_hub.errors import HfHubHTTPError
 
         self.api.create_repo(self.repo_id, repo_type=REPO_TYPE, exist_ok=True)
