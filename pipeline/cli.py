@@ -22,6 +22,11 @@ def _pipeline_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default=DEFAULT_OUT, type=Path, help="where outputs live")
 
 
+def _remote_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--remote", help="a git+LFS remote (URL or path); default: the HF hub")
+    _pipeline_args(parser)
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from pipeline.runner import run
 
@@ -175,15 +180,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("push", help="publish a stage's dataset, tagged with its version")
     p.add_argument("stage", metavar="STAGE")
     p.add_argument("--repo-id", required=True, help="ORG/NAME")
-    p.add_argument("--remote", help="a git+LFS remote (URL or path); default: the HF hub")
-    _pipeline_args(p)
+    _remote_args(p)
     p.set_defaults(func=cmd_push)
 
     p = sub.add_parser("pull", help="download a stage dataset by tag, verify it, place it")
     p.add_argument("repo_id", metavar="ORG/NAME")
     p.add_argument("--revision", required=True, help="a stage version tag (or v3.0)")
-    p.add_argument("--remote", help="a git+LFS remote (URL or path); default: the HF hub")
-    _pipeline_args(p)
+    _remote_args(p)
     p.set_defaults(func=cmd_pull)
 
     p = sub.add_parser("gc", help="remove outputs that no declared preset points at")

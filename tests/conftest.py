@@ -1,4 +1,5 @@
 import os
+import socket
 import sys
 from pathlib import Path
 
@@ -33,3 +34,10 @@ def smoke_pipeline(tmp_path_factory):
     config = load_config(ROOT / "stages.yaml", "smoke")
     paths = run(config, out, quiet=True, log=lambda *_: None)
     return config, out, paths
+
+
+def free_port() -> int:
+    """A TCP port free on loopback now (for servers tests start)."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, free_port
 
 from pipeline.config import load_config
 from pipeline.dataset_files import manifest
@@ -148,6 +148,21 @@ def test_credentials_stay_out_of_messages(two_versions, tmp_path, monkeypatch):
 
 
 # -- the hub's read path, through olah ---------------------------------------------------------
+def wtl_cli(*args: str, config, out: Path, env: dict) -> subprocess.CompletedProcess:
+    """The wtl command in its own process (HF_ENDPOINT must be set before the hub client loads)."""
+    command = [
+        BIN / "wtl",
+        *args,
+        "--preset",
+        config.preset,
+        "--out",
+        str(out),
+        "-c",
+        str(config.path),
+    ]
+    return subprocess.run(command, env=env, capture_output=True, text=True, timeout=300)
+
+
 def _olah_cli() -> Path:
     cli = OLAH_VENV / "bin" / "olah-cli"
     if not cli.exists():  # .ci/run makes it; on a fresh dev machine, make it here (PyPI only)
@@ -169,16 +184,10 @@ def _olah_cli() -> Path:
     return cli
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture
 def olah(tmp_path):
     """olah in offline mode on 127.0.0.1, serving git repos under mirrors/datasets/<org>/<name>."""
-    mirrors, port = tmp_path / "mirrors", _free_port()
+    mirrors, port = tmp_path / "mirrors", free_port()
     config = tmp_path / "olah.toml"
     config.write_text(
         f'[basic]\nhost = "127.0.0.1"\nport = {port}\nrepos-path = "{tmp_path / "cache"}"\n'
@@ -217,24 +226,8 @@ def test_pull_through_the_hub_api_loads_in_stock_lerobot(two_versions, olah, tmp
         "HF_HUB_DISABLE_PROGRESS_BARS": "1",
     }
     fresh = tmp_path / "collaborator"
-    pulled = subprocess.run(
-        [
-            BIN / "wtl",
-            "pull",
-            REPO_ID,
-            "--revision",
-            roots[0].name,
-            "--preset",
-            "smoke",
-            "--out",
-            str(fresh),
-            "-c",
-            str(configs[0].path),
-        ],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
+    pulled = wtl_cli(
+        "pull", REPO_ID, "--revision", roots[0].name, config=configs[0], out=fresh, env=env
     )
     assert pulled.returncode == 0, pulled.stderr
     assert "verified" in pulled.stdout and endpoint in pulled.stdout
@@ -262,24 +255,8 @@ def test_hub_push_to_a_read_only_server_fails_cleanly(two_versions, olah, tmp_pa
     configs, out, _ = two_versions
     _, endpoint = olah
     env = {**os.environ, "HF_ENDPOINT": endpoint, "HF_HUB_OFFLINE": "0", "HF_TOKEN": "hf_s3cret"}
-    pushed = subprocess.run(
-        [
-            BIN / "wtl",
-            "push",
-            "reacher_demos",
-            "--repo-id",
-            REPO_ID,
-            "--preset",
-            "smoke",
-            "--out",
-            str(out),
-            "-c",
-            str(configs[0].path),
-        ],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
+    pushed = wtl_cli(
+        "push", "reacher_demos", "--repo-id", REPO_ID, config=configs[0], out=out, env=env
     )
     assert pushed.returncode == 2 and "refused" in pushed.stderr, pushed.stderr[-2000:]
     assert "s3cret" not in pushed.stderr + pushed.stdout

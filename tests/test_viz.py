@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -12,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, free_port
 
 from pipeline.cli import main
 from pipeline.lerobot_io import StateDatasetWriter, read_columns
@@ -185,12 +184,6 @@ def test_bad_requests_name_the_problem_and_leave_no_file(smoke_pipeline, tmp_pat
     assert code == 2 and "no_such_stage" in capsys.readouterr().err
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _listening(port: int) -> list[str]:
     """Local addresses listening on ``port`` (from /proc/net/tcp and tcp6)."""
     found = []
@@ -206,7 +199,7 @@ def _listening(port: int) -> list[str]:
 @pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux /proc/net")
 def test_serve_binds_loopback_only(smoke_pipeline):
     _, out, _ = smoke_pipeline
-    web, grpc = _free_port(), _free_port()
+    web, grpc = free_port(), free_port()
     process = subprocess.Popen(
         [
             BIN / "wtl",
