@@ -41,3 +41,30 @@ def learning_curve_plot(curve: dict, final: dict, metric: str, path: Path, title
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def group_bars_plot(table: dict, group_name: str, path: Path, title: str) -> Path:
+    """Like the paper's Figure 6: grouped bars (overall, then per group), 95% error bars."""
+    import numpy as np
+
+    methods = [m for m in ("bc", "mil", "wtl", "expert") if m in table]
+    groups = sorted(table[methods[0]].get(f"per_{group_name}", {}))
+    columns = ["overall", *groups]
+    width = 0.8 / len(methods)
+    fig, ax = plt.subplots(figsize=(1.6 + 1.3 * len(columns), 3.8), dpi=120)
+    for i, method in enumerate(methods):
+        rows = [table[method]] + [table[method][f"per_{group_name}"][g] for g in groups]
+        mean = np.array([r["mean"] for r in rows])
+        err = np.array([[r["mean"] - r["ci95"][0], r["ci95"][1] - r["mean"]] for r in rows]).T
+        x = np.arange(len(columns)) + (i - (len(methods) - 1) / 2) * width
+        ax.bar(x, mean, width, yerr=err, capsize=2, label=LABELS.get(method, method))
+    ax.set_xticks(np.arange(len(columns)), [c.replace("_", " ") for c in columns])
+    ax.set_ylabel("success rate")
+    ax.set_ylim(0, 1.05)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8, ncols=len(methods))
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path

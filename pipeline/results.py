@@ -9,6 +9,7 @@ from pipeline.config import PipelineConfig
 from pipeline.lineage import complete_versions, is_complete, version_dir
 
 RESULTS_FILE = "wtl_results.json"
+SECTIONS = ("curves", "outcome_matrices")  # per-suite extras beside the method tables
 ORDER = ("bc", "mil", "mil_maml", "wtl_trial", "wtl", "bc_sac", "expert")
 LABELS = {
     "bc": "BC",
@@ -49,8 +50,8 @@ def collect_results(config: PipelineConfig, out: Path, notes: list[str] | None =
         results = path / "meta" / RESULTS_FILE
         if results.is_file():
             for key, value in json.loads(results.read_text()).items():
-                if key == "curves":
-                    merged.setdefault("curves", {}).update(value)
+                if key in SECTIONS:
+                    merged.setdefault(key, {}).update(value)
                 else:
                     merged[key] = value
     return merged
@@ -59,7 +60,7 @@ def collect_results(config: PipelineConfig, out: Path, notes: list[str] | None =
 def format_table(results: dict) -> str:
     lines = []
     for suite, methods in results.items():
-        if suite == "curves":
+        if suite in SECTIONS:
             continue
         metric = next(iter(methods.values()))["metric"]
         lines.append(f"{suite}: meta-test {metric} (mean, 95% CI over tasks x seeds)")
@@ -73,4 +74,17 @@ def format_table(results: dict) -> str:
                 f"{row['n_tasks']:>6}{row['n_seeds']:>6}"
             )
         lines.append("")
+    for suite, matrix in results.get("outcome_matrices", {}).items():
+        lines += format_matrix(suite, matrix) + [""]
     return "\n".join(lines).rstrip()
+
+
+def format_matrix(suite: str, matrix: dict) -> list[str]:
+    """The WTL outcome matrix (paper Table 3): rows Phase I, columns Phase II."""
+    labels, counts = matrix["labels"], matrix["counts"]
+    width = max(len(label) for label in labels) + 2
+    lines = [f"{suite}: WTL outcome matrix, rows = {matrix['rows']}, columns = {matrix['columns']}"]
+    lines.append("  " + " " * width + "".join(f"{label:>{width}}" for label in labels))
+    for label, row in zip(labels, counts, strict=True):
+        lines.append(f"  {label:<{width}}" + "".join(f"{c:>{width}}" for c in row))
+    return lines

@@ -33,6 +33,7 @@ class Suite:
     demo_task: Callable[[dict, int], Any] | None = None
     info_keys: tuple[str, ...] = ()  # per-step info entries episode_frames needs
     scene_sketch: Callable[[Any], dict] | None = None  # states -> named ScenePoints (viewers)
+    group_name: str = "group"  # what group_of groups by: results carry per_<group_name>
     outcome_labels: tuple[str, ...] | None = None  # names of the datasets' `outcome` values
 
     def demonstration_task(self, facts: dict, k: int) -> Any:
@@ -62,6 +63,7 @@ def _reacher() -> Suite:
         sample_task=lambda rng: ReacherTask.sample(rng).to_dict(),
         group_of=group,
         scene_sketch=reacher_data.scene_sketch,
+        group_name="reversal",
     )
 
 
@@ -103,6 +105,7 @@ def _gripper() -> Suite:
         info_keys=gripper_data.INFO_KEYS,
         scene_sketch=gripper_data.scene_sketch,
         outcome_labels=OUTCOMES,
+        group_name="family",
     )
 
 

@@ -61,9 +61,18 @@ def test_results_file_and_figure(smoke_pipeline, capsys):
         lo, hi = row["ci95"]
         assert lo <= row["mean"] <= hi
     assert results["reacher"]["expert"]["mean"] > results["reacher"]["bc"]["mean"]
+    # per task group (the reacher's: which joints are reversed), counts adding up
+    for row in results["reacher"].values():
+        groups = row["per_reversal"]
+        assert set(groups) <= {"joints_NN", "joints_NR", "joints_RN", "joints_RR"}
+        assert sum(g["n_tasks"] for g in groups.values()) == n_test
+    # the outcome matrix: one count per (task, seed) trial / re-trial pair
+    matrix = results["outcome_matrices"]["reacher"]
+    assert matrix["labels"] == ["failure", "success"]
+    assert sum(map(sum, matrix["counts"])) == n_test * n_seeds
     assert main(["results", "--preset", "smoke", "--out", str(out)]) == 0
     table = capsys.readouterr().out
-    assert "WTL (Phase II)" in table and "expert" in table
+    assert "WTL (Phase II)" in table and "expert" in table and "WTL outcome matrix" in table
 
 
 def test_rollouts_dataset_has_every_episode_labelled(smoke_pipeline):

@@ -17,13 +17,13 @@ from pipeline.checkpoints import load_seeds, seed_paths, snapshot_paths
 from pipeline.episode_bank import load_episode_bank
 from pipeline.lerobot_io import StateDatasetWriter, constant_column
 from pipeline.meta_test import METHODS, PHASE_OF, PHASES, Demos, run_meta_test, summary
-from pipeline.plots import learning_curve_plot
+from pipeline.plots import group_bars_plot, learning_curve_plot
 from pipeline.registry import stage
 from pipeline.results import RESULTS_FILE
 from pipeline.rollout import make_vector_env
 from pipeline.suites import get_suite
 from pipeline.tasks import TaskRecord, split_ranges, write_tasks
-from pipeline.viz import write_summary_recording
+from pipeline.viz import DatasetView, outcome_matrix, write_summary_recording
 from policies.factory import load_policy
 
 POLICY_METHODS = ("bc", "mil", "wtl_trial", "wtl")
@@ -189,8 +189,9 @@ def evaluate(params: EvaluateParams, ctx) -> None:
     writer.finalize(splits=split_ranges(ordered))
     write_tasks(ctx.output, suite.env_id, ordered, kind="evaluation_rollouts", methods=METHODS)
 
-    # -- results: metric per method over tasks x seeds --------------------------------------
+    # -- results: metric per method over tasks x seeds, overall and per task group ----------
     n_tasks = len(demos)
+    groups = np.array([suite.group_of(f) for f in demos.facts])
     table = {}
     for method in (*POLICY_METHODS, "expert"):
         method_seeds = [seeds[0]] if method == "expert" else seeds
@@ -199,6 +200,13 @@ def evaluate(params: EvaluateParams, ctx) -> None:
             str(s): float(np.mean(_metric(suite, results[s], method))) for s in method_seeds
         }
         success = np.concatenate([results[s].successes(method) for s in method_seeds])
+        in_group = np.tile(groups, len(method_seeds))
+        per_group = {
+            g: summary(
+                values[in_group == g], suite.metric, int((groups == g).sum()), len(method_seeds)
+            )
+            for g in sorted(set(groups))
+        }
         table[method] = summary(
             values,
             suite.metric,
@@ -206,9 +214,28 @@ def evaluate(params: EvaluateParams, ctx) -> None:
             len(method_seeds),
             per_seed=per_seed,
             success_rate=float(success.mean()),
+            **{f"per_{suite.group_name}": per_group},
         )
-    body = {suite.name: table, "curves": {suite.name: curve}}
+    labels, counts, _ = outcome_matrix(DatasetView.open(ctx.output))
+    matrix = {
+        "rows": "phase I (trial, pi_I)",
+        "columns": "phase II (re-trial, pi_II)",
+        "labels": list(labels),
+        "counts": counts.tolist(),
+    }
+    body = {
+        suite.name: table,
+        "curves": {suite.name: curve},
+        "outcome_matrices": {suite.name: matrix},
+    }
     (ctx.output / "meta" / RESULTS_FILE).write_text(json.dumps(body, indent=2) + "\n")
+    if suite.metric == "success_rate":
+        group_bars_plot(
+            table,
+            suite.group_name,
+            ctx.output / "figure6.png",
+            title=f"{suite.name}: meta-test success rate (95% CI over tasks x seeds)",
+        )
     learning_curve_plot(
         curve,
         table,
