@@ -157,3 +157,21 @@ def test_imitation_target_demo_differs_from_the_conditioning_demo(smoke_demos):
     assert batch["observation.state"].shape == (256, 40, 12)
     loss, _ = make_policy("mil", 12, 2, STATS)(to_tensors(batch, "cpu"))
     assert torch.isfinite(loss)
+
+
+def test_spatial_softmax_finds_the_peak_and_the_encoder_learns():
+    from policies.blocks.vision import SpatialSoftmax, VisionEncoder
+
+    maps = torch.zeros(1, 2, 11, 21)
+    maps[0, 0, 0, 20] = 50.0  # top right
+    maps[0, 1, 5, 10] = 50.0  # centre
+    keypoints = SpatialSoftmax()(maps).reshape(2, 2)
+    torch.testing.assert_close(
+        keypoints, torch.tensor([[1.0, -1.0], [0.0, 0.0]]), atol=1e-4, rtol=0
+    )
+    encoder = VisionEncoder(keypoints=8)
+    images = torch.rand(4, 3, 100, 100, requires_grad=True)
+    out = encoder(images)
+    assert out.shape == (4, 16) and out.abs().max() <= 1
+    out.sum().backward()
+    assert all(p.grad is not None for p in encoder.parameters() if p.requires_grad)
