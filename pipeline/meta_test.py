@@ -208,6 +208,8 @@ def mean_ci95(values: np.ndarray) -> tuple[float, tuple[float, float]]:
 
 def summary(values: np.ndarray, metric: str, n_tasks: int, n_seeds: int, **extra: Any) -> dict:
     mean, (lo, hi) = mean_ci95(values)
+    if metric == "success_rate":  # a rate's interval stays within [0, 1]
+        lo, hi = max(lo, 0.0), min(hi, 1.0)
     return {
         "metric": metric,
         "mean": mean,

@@ -51,7 +51,7 @@ def group_bars_plot(table: dict, group_name: str, path: Path, title: str) -> Pat
     groups = sorted(table[methods[0]].get(f"per_{group_name}", {}))
     columns = ["overall", *groups]
     width = 0.8 / len(methods)
-    fig, ax = plt.subplots(figsize=(1.6 + 1.3 * len(columns), 3.8), dpi=120)
+    fig, ax = plt.subplots(figsize=(3.0 + 1.3 * len(columns), 3.8), dpi=120)
     for i, method in enumerate(methods):
         rows = [table[method]] + [table[method][f"per_{group_name}"][g] for g in groups]
         mean = np.array([r["mean"] for r in rows])
@@ -62,7 +62,7 @@ def group_bars_plot(table: dict, group_name: str, path: Path, title: str) -> Pat
     ax.set_ylabel("success rate")
     ax.set_ylim(0, 1.05)
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=8, ncols=len(methods))
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.0, 0.5))  # beside, not over
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path)
