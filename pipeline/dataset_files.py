@@ -42,13 +42,11 @@ def digest_file(path: Path) -> FileDigest:
 def manifest(root: Path) -> dict[str, FileDigest]:
     """Every file below ``root`` (posix relative paths), with its digests."""
     root = Path(root)
-    files = sorted(
-        p for p in root.rglob("*") if p.is_file() and ".git" not in p.relative_to(root).parts
-    )
+    files = {p.relative_to(root).as_posix(): p for p in root.rglob("*") if p.is_file()}
     return {
-        p.relative_to(root).as_posix(): digest_file(p)
-        for p in files
-        if p.relative_to(root).as_posix() not in IGNORED
+        name: digest_file(path)
+        for name, path in sorted(files.items())
+        if name not in IGNORED and ".git" not in name.split("/")
     }
 
 

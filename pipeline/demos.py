@@ -43,7 +43,7 @@ def record_demonstrations(
     jobs = [(t, k) for t in tasks for k in range(demos_per_task)]
     env_tasks = [suite.demonstration_task(t.facts, k) for t, k in jobs]
     repo_id = f"wtl/{ctx.stage}"
-    features = suite.features(images=True) if images else suite.features()
+    features = suite.features(images=images)
     if images:
         writer = StockDatasetWriter(
             ctx.output, repo_id, suite.fps, features, robot_type=suite.robot_type, videos=True
@@ -81,7 +81,8 @@ def record_demonstrations(
             failed = [j for j, episode in enumerate(episodes) if not episode.success]
             if not failed:
                 break
-            retried += len(failed) if attempt == 1 else 0
+            if attempt == 1:
+                retried += len(failed)
             for j, episode in zip(
                 failed, demonstrate([index[j] for j in failed], attempt), strict=True
             ):

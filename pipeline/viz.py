@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -72,7 +73,7 @@ class DatasetView:
         ends = np.r_[starts[1:], len(episode)]
         return cls(root, info, header, {t.task_id: t for t in tasks}, columns, starts, ends)
 
-    @property
+    @cached_property
     def suite(self):
         return get_suite(self.header["env_id"])
 
@@ -103,8 +104,9 @@ class DatasetView:
         return FALLBACK_LABELS
 
     def label(self, episode: int) -> str:
-        if "outcome" in self.columns and self.suite.outcome_labels:
-            return self.suite.outcome_labels[int(self.value("outcome", episode))]
+        labels = self.labels()
+        if labels is not FALLBACK_LABELS:
+            return labels[int(self.value("outcome", episode))]
         success = self.columns["next.success"][self.rows(episode)]
         return FALLBACK_LABELS[int(bool(np.any(success)))]
 
@@ -371,11 +373,11 @@ def matrix_recording(view: DatasetView, rec, episodes_per_cell: int = 20) -> np.
     return counts
 
 
-def write_summary_recording(root: Path, rrd: Path) -> np.ndarray:
-    """The outcome matrix of the evaluation dataset at ``root``, saved to ``rrd``."""
+def write_summary_recording(view: DatasetView, rrd: Path) -> np.ndarray:
+    """The outcome matrix of the evaluation dataset ``view``, saved to ``rrd``."""
     import rerun as rr
 
-    view = DatasetView.open(root)
+    root = view.root
     rec = rr.RecordingStream(f"wtl/{root.parent.name}", recording_id=f"summary-{root.name}")
     rec.save(rrd)
     counts = matrix_recording(view, rec)

@@ -19,7 +19,7 @@ import numpy as np
 
 from env.gripper.env import WORKSPACE
 from env.gripper.objects import KitchenObject, object_set
-from env.gripper.tasks import GripperTask
+from env.gripper.tasks import GripperTask, Target
 
 OPEN, CLOSED = 1.0, 0.0
 PUSH_HEIGHT = 0.015  # gripper height while pushing (fingertips 1 cm above the table)
@@ -109,7 +109,7 @@ class GripperExpert:
         elif task.family == "slide":
             pos, yaw, fingers = self._push(parts, target.slot, objects, style)
         else:
-            pos, yaw, fingers = self._grasp_and_move(parts, task, objects, style)
+            pos, yaw, fingers = self._grasp_and_move(parts, task.family, target, objects, style)
         hand = parts["hand"]
         command = hand + style.gain * (pos - hand)
         command = np.clip(command, WORKSPACE[0], WORKSPACE[1])
@@ -150,8 +150,7 @@ class GripperExpert:
             return np.array([*behind, travel]), yaw, CLOSED
         return np.array([*behind, PUSH_HEIGHT]), yaw, CLOSED
 
-    def _grasp_and_move(self, parts, task: GripperTask, objects, style: Style):
-        target = task.target()
+    def _grasp_and_move(self, parts, family: str, target: Target, objects, style: Style):
         slot = target.slot
         hand, fingers = parts["hand"], parts["fingers"]
         obj, spec = parts["objects"][slot], objects[slot]
@@ -163,7 +162,7 @@ class GripperExpert:
         yaw = nearest_turn(yaw_of(parts["object_rots"][slot]), float(parts["hand_rot"][2]))
         if closed_on_it and in_hand:
             yaw = float(parts["hand_rot"][2])  # hold the grasp's heading
-            if task.family == "grasp":
+            if family == "grasp":
                 return np.array([*hand[:2], grasp_point[2] + style.lift]), yaw, CLOSED
             return self._carry(parts, slot, target.edge, spec, objects, style), yaw, CLOSED
         if not closed_on_it and fingers < 0.9 and np.linalg.norm(hand - grasp_point) > 0.02:

@@ -102,10 +102,7 @@ class GitLfsRemote:
                     target = work / path.relative_to(root)
                     target.parent.mkdir(parents=True, exist_ok=True)
                     shutil.copy2(path, target)
-            env_work = {**os.environ, "GIT_TERMINAL_PROMPT": "0"}  # LFS clean filter must run
-            subprocess.run(
-                ["git", "add", "-A"], cwd=work, env=env_work, check=True, capture_output=True
-            )
+            self._git(work, "add", "-A")  # the LFS clean filter makes the pointers
             self._git(work, "commit", "-q", "--allow-empty", "-m", message)
             self._git(work, "tag", tag)
             self._git(work, "tag", "-f", CODEBASE_TAG)
@@ -123,13 +120,8 @@ class GitLfsRemote:
             if not self._fetch_tag(work, tag):
                 raise SyncError(f"{self}: no tag {tag!r}")
             files = self._tree(work, tag)
-            fetched = subprocess.run(
-                ["git", "lfs", "fetch", "origin", f"refs/tags/{tag}"],
-                cwd=work,
-                capture_output=True,
-                text=True,
-                env={**os.environ, "GIT_TERMINAL_PROMPT": "0"},
-            )
+            # a failed object is reported below by file, with git-lfs's own message
+            fetched = self._git(work, "lfs", "fetch", "origin", f"refs/tags/{tag}", check=False)
             problems = []
             dest.mkdir(parents=True)
             objects = work / ".git" / "lfs" / "objects"

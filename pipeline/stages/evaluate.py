@@ -216,7 +216,8 @@ def evaluate(params: EvaluateParams, ctx) -> None:
             success_rate=float(success.mean()),
             **{f"per_{suite.group_name}": per_group},
         )
-    labels, counts, _ = outcome_matrix(DatasetView.open(ctx.output))
+    rollouts = DatasetView.open(ctx.output)  # read once: the matrix and the recording
+    labels, counts, _ = outcome_matrix(rollouts)
     matrix = {
         "rows": "phase I (trial, pi_I)",
         "columns": "phase II (re-trial, pi_II)",
@@ -244,7 +245,7 @@ def evaluate(params: EvaluateParams, ctx) -> None:
         title=f"{suite.name}: meta-test {suite.metric} after one demo (+ one trial)",
     )
     if params.summary_recording:
-        write_summary_recording(ctx.output, ctx.output / SUMMARY_RECORDING)
+        write_summary_recording(rollouts, ctx.output / SUMMARY_RECORDING)
     render_card(
         ctx.output,
         repo_id=f"wtl/{ctx.stage}",
