@@ -69,9 +69,89 @@ stages:
 
   gripper_demos:
     fn: gripper_demos
-    description: scripted demonstrations on the gripper suite, 2 per task, all 768 tasks
+    description: scripted demonstrations on the gripper suite, all 768 tasks
     params:
-      demos_per_task: 2
+      demos_per_task: 6   # the paper records 2; 6 halves the state policies' over-fitting
+      seed: 0
+
+  # The gripper suite with state observations (paper section 4.2): the paper's architecture
+  # (MDN head, temporal-conv embeddings of 40 subsampled steps, LayerNorm actor) as policy
+  # configuration. Hyperparameters chosen on meta_val (docs/gripper_results.md).
+  gripper_bc:
+    fn: train_policy
+    description: behaviour cloning on the gripper suite, conditioned on nothing
+    deps: {demos: gripper_demos}
+    params: &gripper_train
+      policy: bc
+      steps: 8000
+      batch_tasks: 64
+      target_steps: 10    # imitation steps per target demo: 4x cheaper steps, same tasks
+      lr: 0.001
+      lr_schedule: cosine
+      seeds: [0, 1, 2]
+      snapshots: 4
+      log_every: 500
+      policy_config: &gripper_policy
+        head: mdn
+        mdn_components: 10
+        hidden_dims: [256, 256]
+        layer_norm: true
+        relative_action_dims: [0, 1, 2]   # the commanded position as an offset from the hand
+
+  gripper_mil:
+    fn: train_policy
+    description: meta-imitation on the gripper suite, a temporal-conv embedding of one demo
+    deps: {demos: gripper_demos}
+    params:
+      <<: *gripper_train
+      policy: mil
+      policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv}
+
+  gripper_wtl_trial:
+    fn: train_policy
+    description: WTL Phase I policy pi_I on the gripper suite (MIL that samples its MDN)
+    deps: {demos: gripper_demos}
+    params:
+      <<: *gripper_train
+      policy: wtl_trial
+      policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv}
+
+  gripper_trials:
+    fn: collect_trials
+    description: pi_I's trials on every gripper meta-train task, per task and pi_I seed
+    deps: {demos: gripper_demos, trial_policy: gripper_wtl_trial}
+    params:
+      trials_per_task: 2
+      batch_envs: 64
+      seed: 0
+
+  gripper_wtl:
+    fn: train_retrial
+    description: WTL Phase II policy pi_II on the gripper suite (demo, trial and its rewards)
+    deps: {demos: gripper_demos, trials: gripper_trials}
+    params:
+      <<: *gripper_train
+      policy: wtl
+      policy_config:
+        <<: *gripper_policy
+        demo_embedding: temporal_conv
+        trial_embedding: temporal_conv
+        use_trial_success: true
+
+  gripper_eval:
+    fn: evaluate
+    description: meta-test protocol (Alg. 2) on the 40 held-out gripper tasks; Figure 6
+    deps:
+      demos: gripper_demos
+      bc: gripper_bc
+      mil: gripper_mil
+      wtl_trial: gripper_wtl_trial
+      wtl: gripper_wtl
+    params:
+      split: meta_test
+      curve_tasks: 40
+      batch_envs: 40
+      summary_recording: true
       seed: 0
 
 presets:
@@ -84,7 +164,13 @@ presets:
     reacher_trials: {batch_envs: 8}
     reacher_wtl: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     reacher_eval: {curve_tasks: 4, batch_envs: 8}
-    gripper_demos: {train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
+    gripper_demos: {demos_per_task: 2, train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
+    gripper_bc: &gripper_smoke {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
+    gripper_mil: *gripper_smoke
+    gripper_wtl_trial: *gripper_smoke
+    gripper_trials: {trials_per_task: 1, batch_envs: 16}
+    gripper_wtl: *gripper_smoke
+    gripper_eval: {curve_tasks: 4, batch_envs: 8}
   vision:    # the gripper demonstrations with the scene camera (for vision policies)
     gripper_demos: {images: true, batch_envs: 16}
   paper:     # the paper's scale (appendix B, C.1): 10,000 / 1,000 tasks, 50k steps, batch 100
@@ -94,3 +180,11 @@ presets:
     reacher_wtl_trial: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
     reacher_wtl: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
     reacher_eval: {curve_tasks: 50}
+    # the gripper's (appendix C.2): 500k steps, batch 8 tasks, 5 seeds, full target demos
+    gripper_demos: {demos_per_task: 2}
+    gripper_bc: &gripper_paper
+      {steps: 500000, batch_tasks: 8, target_steps: 40, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 5000}
+    gripper_mil: *gripper_paper
+    gripper_wtl_trial: *gripper_paper
+    gripper_trials: {trials_per_task: 1}
+    gripper_wtl: *gripper_paper

@@ -23,10 +23,18 @@ def _target(bank: EpisodeBank, episodes: np.ndarray, size: int, rng) -> dict[str
 
 
 class ImitationSampler:
+    """``target_steps``: imitation steps per target demo (Algorithm 3; default U, the
+    context length). Fewer steps per task make a step cheaper for the same task diversity."""
+
     def __init__(
-        self, bank: EpisodeBank, config: ContextualPolicyConfig, split: str = "meta_train"
+        self,
+        bank: EpisodeBank,
+        config: ContextualPolicyConfig,
+        split: str = "meta_train",
+        target_steps: int | None = None,
     ):
         self.bank, self.config = bank, config
+        self.target_steps = target_steps or config.subsample_length
         demos = [t.episodes for t in bank.tasks_in(split) if len(t.episodes) >= 2]
         if not demos:
             raise ValueError(f"no {split} task has 2 demonstrations to meta-train on")
@@ -39,7 +47,7 @@ class ImitationSampler:
         cond_k = rng.integers(k, size=batch_tasks)
         target_k = (cond_k + rng.integers(1, k, size=batch_tasks)) % k  # always a different demo
         cond, target = self.demos[tasks, cond_k], self.demos[tasks, target_k]
-        batch = _target(self.bank, target, self.config.subsample_length, rng)
+        batch = _target(self.bank, target, self.target_steps, rng)
         batch.update(
             demo_context(self.config, self.bank.states[cond], self.bank.lengths[cond], rng)
         )
@@ -54,8 +62,10 @@ class RetrialSampler:
         trials: EpisodeBank,
         config: ContextualPolicyConfig,
         policy_seed: int,
+        target_steps: int | None = None,
     ):
         self.demos, self.trials, self.config = demos, trials, config
+        self.target_steps = target_steps or config.subsample_length
         mine = np.flatnonzero(trials.columns["policy_seed"] == policy_seed)
         if len(mine) == 0:
             raise ValueError(f"the trials dataset has no trials of policy seed {policy_seed}")
@@ -78,7 +88,7 @@ class RetrialSampler:
         cond = self.trials.columns["cond_episode_index"][trials].astype(np.int64)
         demo = self.demos.select(cond)
         trial = self.trials.select(trials)
-        batch = _target(self.demos, target, self.config.subsample_length, rng)
+        batch = _target(self.demos, target, self.target_steps, rng)
         batch.update(demo_context(self.config, demo["states"], demo["lengths"], rng))
         batch.update(
             trial_context(

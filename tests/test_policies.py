@@ -73,15 +73,50 @@ def test_trial_policy_samples_and_others_are_deterministic():
     assert torch.equal(mil.act(state, context), mil.act(state, context))
 
 
-def test_retrial_action_depends_on_the_trial_and_its_rewards():
-    policy = make_policy("wtl", 12, 2, STATS)
+GRIPPER_RETRIAL = {  # the gripper pi_II: temporal-conv embeddings of demo and trial, MDN
+    "head": "mdn",
+    "demo_embedding": "temporal_conv",
+    "trial_embedding": "temporal_conv",
+    "use_trial_success": True,
+}
+
+
+@pytest.mark.parametrize("overrides", [{}, GRIPPER_RETRIAL], ids=["mean", "temporal_conv"])
+def test_retrial_action_depends_on_the_trial_and_its_rewards(overrides):
+    policy = make_policy("wtl", 12, 2, STATS, **overrides)
     batch = _batch()
+    if overrides:  # Algorithm 3 episodes: 40 steps each
+        batch = {k: v[:, :40] if v.dim() > 1 else v for k, v in batch.items()}
+        batch["demo.observation.state"] = torch.randn(4, 40, 12)
+        batch["trial.success"] = torch.tensor([1.0, -1.0, 1.0, -1.0])
     state = batch["observation.state"][:, 0]
     base = policy.act(state, policy.embed_context(batch))
     flipped = dict(batch, **{"trial.reward": -1.0 - batch["trial.reward"]})
     assert not torch.allclose(base, policy.act(state, policy.embed_context(flipped)))
     mil = make_policy("mil", 12, 2, STATS)
     assert torch.equal(mil.embed_context(batch), mil.embed_context(flipped))
+
+
+def test_relative_action_dims_predict_offsets_from_the_state():
+    stats = dict(STATS, **{"action.relative_to_state": {"mean": [0.0, 0.1], "std": [0.1, 0.4]}})
+    policy = make_policy("mil", 12, 2, stats, relative_action_dims=[0])
+    state, action = torch.randn(6, 12), torch.randn(6, 2)
+    head = policy._head_action(action, state)
+    # dim 0 is the offset from state dim 0, normalised by the offsets' stats
+    torch.testing.assert_close(head[:, 0], (action[:, 0] - state[:, 0]) / 0.1)
+    torch.testing.assert_close(head[:, 1], (action[:, 1] - 0.1) / 0.4)
+    torch.testing.assert_close(policy._world_action(head, state), action)
+    # so the same network output is an action that moves with the hand
+    context = policy.embed_context({"demo.observation.state": torch.randn(6, 1, 12)})
+    state = 0.1 * state  # inside the action bounds (act clamps to them)
+    moved = state.clone()
+    moved[:, 0] += 0.5
+    with torch.no_grad():
+        policy.normalize_state.std.fill_(1e6)  # make the features blind to the move
+    shift = policy.act(moved, context) - policy.act(state, context)
+    torch.testing.assert_close(shift[:, 0], torch.full((6,), 0.5), atol=1e-4, rtol=0)
+    with pytest.raises(ValueError, match="relative_action_dims"):
+        make_policy("mil", 12, 2, stats, relative_action_dims=[5])
 
 
 def test_bc_ignores_the_demo():

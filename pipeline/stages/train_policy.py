@@ -17,9 +17,11 @@ from typing import Any
 import numpy as np
 import torch
 
-from pipeline.episode_bank import load_episode_bank
+from pipeline.episode_bank import EpisodeBank, load_episode_bank
 from pipeline.meta_batches import ImitationSampler, RetrialSampler
 from pipeline.registry import stage
+from pipeline.rollout import make_vector_env
+from policies.contextual.configuration_contextual import RELATIVE_ACTION_STATS
 from policies.contextual.context import to_tensors
 from policies.factory import make_policy
 
@@ -33,6 +35,7 @@ class TrainParams:
     lr_schedule: str = "constant"  # constant | cosine (decays to 0 over the run)
     seeds: list[int] = field(default_factory=lambda: [0])
     snapshots: int = 5  # evenly spaced checkpoints for the learning curve (0: final only)
+    target_steps: int = 0  # imitation steps per target demo (0: the policy's subsample U)
     log_every: int = 50
     device: str = "auto"  # auto: cuda when present, else cpu
     policy_config: dict[str, Any] = field(default_factory=dict)  # e.g. {head: mdn}
@@ -54,11 +57,39 @@ def snapshot_steps(steps: int, snapshots: int) -> list[int]:
     return sorted({max(1, round(steps * (i + 1) / snapshots)) for i in range(snapshots)})
 
 
-def _dataset_stats(root: Path) -> dict:
-    return json.loads((Path(root) / "meta" / "stats.json").read_text())
+def _dataset_stats(root: Path, bank: EpisodeBank, policy_config: dict) -> dict:
+    """The demos' stats.json, plus the stats of the actions relative to the state when the
+    policy predicts some action dims as offsets (``relative_action_dims``)."""
+    stats = json.loads((Path(root) / "meta" / "stats.json").read_text())
+    dims = list(policy_config.get("relative_action_dims", []))
+    if dims:
+        valid = np.arange(bank.states.shape[1])[None, :] < bank.lengths[:, None]
+        actions = bank.actions[valid].astype(np.float64)
+        actions[:, dims] -= bank.states[valid][:, dims]
+        stats[RELATIVE_ACTION_STATS] = {
+            "mean": actions.mean(0).tolist(),
+            "std": actions.std(0).tolist(),
+        }
+    return stats
 
 
-def train(params: TrainParams, ctx, make_sampler, state_dim: int, action_dim: int, stats: dict):
+def action_bounds(env_id: str) -> dict[str, list[float]]:
+    """The env's action box, which the policy clamps its actions to."""
+    env = make_vector_env(env_id, 1)
+    try:
+        low, high = env.single_action_space.low, env.single_action_space.high
+    finally:
+        env.close()
+    return {"action_low": low.tolist(), "action_high": high.tolist()}
+
+
+def train(
+    params: TrainParams,
+    ctx,
+    make_sampler,
+    bank: EpisodeBank,
+    stats: dict,
+):
     if params.lr_schedule not in ("constant", "cosine"):
         raise ValueError(f"lr_schedule: {params.lr_schedule!r} not one of constant, cosine")
     device = resolve_device(params.device)
@@ -69,12 +100,12 @@ def train(params: TrainParams, ctx, make_sampler, state_dim: int, action_dim: in
         rng = np.random.default_rng(seed)
         policy = make_policy(
             params.policy,
-            state_dim,
-            action_dim,
+            bank.states.shape[-1],
+            bank.actions.shape[-1],
             stats,
             device=device,
             optimizer_lr=params.lr,
-            **params.policy_config,
+            **{**action_bounds(bank.header["env_id"]), **params.policy_config},
         )
         sampler = make_sampler(policy.config, seed)
         optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
@@ -136,10 +167,11 @@ def train_policy(params: TrainParams, ctx) -> None:
     train(
         params,
         ctx,
-        lambda config, _seed: ImitationSampler(bank, config),
-        bank.states.shape[-1],
-        bank.actions.shape[-1],
-        _dataset_stats(ctx.inputs["demos"]),
+        lambda config, _seed: ImitationSampler(
+            bank, config, target_steps=params.target_steps or None
+        ),
+        bank,
+        _dataset_stats(ctx.inputs["demos"], bank, params.policy_config),
     )
 
 
@@ -160,8 +192,9 @@ def train_retrial(params: TrainParams, ctx) -> None:
     train(
         params,
         ctx,
-        lambda config, seed: RetrialSampler(demos, trials, config, seed),
-        demos.states.shape[-1],
-        demos.actions.shape[-1],
-        _dataset_stats(ctx.inputs["demos"]),
+        lambda config, seed: RetrialSampler(
+            demos, trials, config, seed, target_steps=params.target_steps or None
+        ),
+        demos,
+        _dataset_stats(ctx.inputs["demos"], demos, params.policy_config),
     )

@@ -18,6 +18,10 @@ Other args:
     conv_channels / conv_kernel / conv_fc: the temporal-conv embedding.
     subsample_length: U of Algorithm 3, steps per context episode.
     use_trial_success: feed the trial's success (+1/-1) to the actor (gripper pi_II).
+    relative_action_dims: action dims the head predicts as offsets from the state dim of the
+        same index (gripper: the commanded position relative to the hand, so a small error
+        in the network is a small error in the world); normalised by the offsets' own
+        stats (``RELATIVE_ACTION_STATS`` in the dataset stats the policy is built with).
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ TRIAL_EMBEDDINGS = ("none", "mean", "temporal_conv")
 HEADS = ("mse", "gaussian", "mdn")
 STATE_KEY = "observation.state"
 ACTION_KEY = "action"
+RELATIVE_ACTION_STATS = "action.relative_to_state"
 
 
 @dataclass
@@ -51,9 +56,10 @@ class ContextualPolicyConfig(PreTrainedConfig):
     subsample_length: int = 40
     sample_actions: bool = False
     use_trial_success: bool = False
+    relative_action_dims: list[int] = field(default_factory=list)
     optimizer_lr: float = 1e-3
-    action_low: float = -1.0
-    action_high: float = 1.0
+    action_low: float | list[float] = -1.0  # the env's action box (per dim or one bound)
+    action_high: float | list[float] = 1.0
     normalization_mapping: dict[str, NormalizationMode] = field(
         default_factory=lambda: {
             "STATE": NormalizationMode.MEAN_STD,
@@ -92,6 +98,13 @@ class ContextualPolicyConfig(PreTrainedConfig):
             raise ValueError(f"{type(self).__name__}: input feature {STATE_KEY!r} is required")
         if ACTION_KEY not in (self.output_features or {}):
             raise ValueError(f"{type(self).__name__}: output feature {ACTION_KEY!r} is required")
+        shared = min(self.state_dim, self.action_dim)
+        bad = [d for d in self.relative_action_dims if not 0 <= d < shared]
+        if bad:
+            raise ValueError(
+                f"{type(self).__name__}.relative_action_dims: {bad} not dims of both the "
+                f"state ({self.state_dim}) and the action ({self.action_dim})"
+            )
 
     @property
     def observation_delta_indices(self) -> None:

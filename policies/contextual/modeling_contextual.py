@@ -26,6 +26,7 @@ from policies.blocks.mlp import mlp, output_width
 from policies.blocks.normalize import Normalizer
 from policies.contextual.configuration_contextual import (
     ACTION_KEY,
+    RELATIVE_ACTION_STATS,
     STATE_KEY,
     ContextualPolicyConfig,
 )
@@ -51,7 +52,8 @@ class ContextualPolicy(PreTrainedPolicy):
         stats = dataset_stats or {}
         s, a = config.state_dim, config.action_dim
         self.normalize_state = Normalizer(s, stats.get(STATE_KEY))
-        self.normalize_action = Normalizer(a, stats.get(ACTION_KEY))
+        action_stats = RELATIVE_ACTION_STATS if config.relative_action_dims else ACTION_KEY
+        self.normalize_action = Normalizer(a, stats.get(action_stats))
         u = config.subsample_length
 
         context_dim = 0
@@ -113,7 +115,7 @@ class ContextualPolicy(PreTrainedPolicy):
             trial = self.normalize_state(batch[TRIAL_STATE])
             reward = batch[TRIAL_REWARD]
             if cfg.trial_embedding == "mean":
-                actions = self.normalize_action(batch[TRIAL_ACTION])
+                actions = self._head_action(batch[TRIAL_ACTION], batch[TRIAL_STATE])
                 mask = batch.get(TRIAL_MASK)
                 parts.append(self.trial_embedding(trial, actions, reward, mask))
             else:
@@ -125,6 +127,21 @@ class ContextualPolicy(PreTrainedPolicy):
             return ref.new_zeros(ref.shape[0], 0)
         return torch.cat(parts, dim=-1)
 
+    def _head_action(self, action: Tensor, state: Tensor) -> Tensor:
+        """An action in the head's space: normalised, offsets for ``relative_action_dims``."""
+        dims = self.config.relative_action_dims
+        if dims:
+            action = action.clone()
+            action[..., dims] -= state[..., dims]
+        return self.normalize_action(action)
+
+    def _world_action(self, head_action: Tensor, state: Tensor) -> Tensor:
+        action = self.normalize_action.inverse(head_action)
+        dims = self.config.relative_action_dims
+        if dims:
+            action[..., dims] += state[..., dims]
+        return action
+
     def _features(self, state: Tensor, context: Tensor) -> Tensor:
         state = self.normalize_state(state)
         if state.dim() == 3:
@@ -135,7 +152,8 @@ class ContextualPolicy(PreTrainedPolicy):
     def forward(self, batch: dict[str, Tensor]) -> tuple[Tensor, dict]:
         context = self.embed_context(batch)
         features = self._features(batch[STATE_KEY], context)
-        loss = self.head.loss(features, self.normalize_action(batch[ACTION_KEY])).mean()
+        target = self._head_action(batch[ACTION_KEY], batch[STATE_KEY])
+        loss = self.head.loss(features, target).mean()
         return loss, {"loss": float(loss.detach())}
 
     # -- acting ----------------------------------------------------------------------------
@@ -143,10 +161,10 @@ class ContextualPolicy(PreTrainedPolicy):
     def act(self, state: Tensor, context: Tensor, sample: bool | None = None) -> Tensor:
         """Actions (N, A) for states (N, S) under precomputed contexts (N, C)."""
         sample = self.config.sample_actions if sample is None else sample
-        action = self.normalize_action.inverse(
-            self.head.act(self._features(state, context), sample)
-        )
-        return action.clamp(self.config.action_low, self.config.action_high)
+        action = self._world_action(self.head.act(self._features(state, context), sample), state)
+        low = torch.as_tensor(self.config.action_low, dtype=action.dtype, device=action.device)
+        high = torch.as_tensor(self.config.action_high, dtype=action.dtype, device=action.device)
+        return torch.clamp(action, low, high)
 
     def set_context(self, batch: dict[str, Tensor]) -> None:
         """Condition on an episode's demo (and trial) for the following ``select_action`` calls."""

@@ -1,0 +1,106 @@
+"""The gripper state-space pipeline at the smoke preset: checkpoints, trials, results, matrix."""
+
+import json
+
+import numpy as np
+
+from env.gripper.outcomes import OUTCOMES
+from pipeline.cli import main
+from pipeline.episode_bank import load_episode_bank
+from policies.factory import load_policy
+
+GRIPPER_STAGES = (
+    "gripper_bc",
+    "gripper_mil",
+    "gripper_wtl_trial",
+    "gripper_trials",
+    "gripper_wtl",
+    "gripper_eval",
+)
+
+
+def test_gripper_policies_are_the_papers_architecture(smoke_pipeline):
+    config, _, paths = smoke_pipeline
+    assert set(GRIPPER_STAGES) <= set(paths)
+    expected = {
+        "gripper_bc": ("none", "none"),
+        "gripper_mil": ("temporal_conv", "none"),
+        "gripper_wtl_trial": ("temporal_conv", "none"),
+        "gripper_wtl": ("temporal_conv", "temporal_conv"),
+    }
+    for name, (demo, trial) in expected.items():
+        policy = load_policy(paths[name] / "seed_0")
+        cfg = policy.config
+        assert (cfg.head, cfg.mdn_components, cfg.layer_norm) == ("mdn", 10, True)
+        assert (cfg.demo_embedding, cfg.trial_embedding) == (demo, trial)
+        assert cfg.subsample_length == 40 and cfg.relative_action_dims == [0, 1, 2]
+        # clamped to the env's action box, not the reacher's [-1, 1] (yaw spans +-pi)
+        assert cfg.action_low[5] < -3.1 and cfg.action_high[5] > 3.1
+    assert load_policy(paths["gripper_wtl_trial"] / "seed_0").config.sample_actions
+    assert load_policy(paths["gripper_wtl"] / "seed_0").config.use_trial_success
+
+
+def test_gripper_results_per_family_with_intervals(smoke_pipeline, capsys):
+    config, out, paths = smoke_pipeline
+    assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
+    results = json.loads(capsys.readouterr().out)
+    rows = results["gripper_state"]
+    assert set(rows) == {"bc", "mil", "wtl_trial", "wtl", "expert"}
+    _, tasks = _test_tasks(paths)
+    n_seeds = len(config.stages["gripper_bc"].params["seeds"])
+    for method, row in rows.items():
+        assert row["metric"] == "success_rate" and row["n_tasks"] == len(tasks)
+        assert row["n_seeds"] == (1 if method == "expert" else n_seeds)
+        lo, hi = row["ci95"]
+        assert 0.0 <= lo <= row["mean"] <= hi <= 1.0
+        families = row["per_family"]
+        assert set(families) == {"button", "grasp", "slide", "pick_place"}
+        assert sum(f["n_tasks"] for f in families.values()) == len(tasks)
+        # the overall rate is the task-weighted mean of the families'
+        overall = sum(f["mean"] * f["n_tasks"] for f in families.values()) / len(tasks)
+        assert abs(overall - row["mean"]) < 1e-6
+    assert rows["expert"]["mean"] >= 0.9
+    assert (paths["gripper_eval"] / "figure6.png").stat().st_size > 1000
+    assert (paths["gripper_eval"] / "summary.rrd").stat().st_size > 1000
+
+
+def test_outcome_matrix_counts_every_wtl_task_from_the_labelled_rollouts(smoke_pipeline, capsys):
+    config, out, paths = smoke_pipeline
+    assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
+    matrix = json.loads(capsys.readouterr().out)["outcome_matrices"]["gripper_state"]
+    assert matrix["labels"] == list(OUTCOMES)
+    _, tasks = _test_tasks(paths)
+    n_seeds = len(config.stages["gripper_wtl"].params["seeds"])
+    counts = np.array(matrix["counts"])
+    assert counts.shape == (3, 3) and counts.sum() == len(tasks) * n_seeds
+    # recomputed from the dataset: each re-trial's label against its trial's label
+    bank = load_episode_bank(paths["gripper_eval"], ("phase", "trial_episode_index", "outcome"))
+    retrials = np.flatnonzero(bank.columns["phase"] == 2)
+    trials = bank.columns["trial_episode_index"][retrials]
+    recount = np.zeros((3, 3), dtype=int)
+    np.add.at(recount, (bank.columns["outcome"][trials], bank.columns["outcome"][retrials]), 1)
+    np.testing.assert_array_equal(recount, counts)
+    # success label <=> the episode's success flag
+    success = bank.columns["outcome"] == OUTCOMES.index("success")
+    np.testing.assert_array_equal(success, bank.success)
+    assert main(["results", "--preset", "smoke", "--out", str(out)]) == 0
+    table = capsys.readouterr().out
+    assert "gripper_state: WTL outcome matrix" in table and "missed_object" in table
+
+
+def test_gripper_trials_carry_outcomes_and_their_conditioning_demo(smoke_pipeline):
+    _, _, paths = smoke_pipeline
+    trials = load_episode_bank(
+        paths["gripper_trials"], ("task_id", "cond_episode_index", "policy_seed", "outcome")
+    )
+    demos = load_episode_bank(paths["gripper_demos"], ("task_id",))
+    cond = trials.columns["cond_episode_index"]
+    np.testing.assert_array_equal(demos.columns["task_id"][cond], trials.columns["task_id"])
+    assert set(np.unique(trials.columns["outcome"])) <= set(range(len(OUTCOMES)))
+
+
+def _test_tasks(paths):
+    from pipeline.tasks import read_tasks
+
+    header, tasks = read_tasks(paths["gripper_demos"])
+    return header, [t for t in tasks if t.split == "meta_test"]
