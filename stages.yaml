@@ -1,6 +1,7 @@
 # The Watch-Try-Learn pipeline as data. `wtl stages` lists it, `wtl run` runs what is out of
-# date, `wtl status` says why. Params here are the default preset (the CPU main job, under
-# 10 minutes on 2 cores); the presets below override them.
+# date, `wtl status` says why. Params here are the default preset (the CPU main job on 2
+# cores: the reacher under 10 minutes, the gripper state-space pipeline under 60); the presets
+# below override them.
 stages:
   reacher_demos:
     fn: reacher_demos
@@ -69,9 +70,12 @@ stages:
 
   gripper_demos:
     fn: gripper_demos
-    description: scripted demonstrations on the gripper suite, all 768 tasks
+    description: scripted demonstrations on the gripper suite, the 768 tasks and extra meta-train tasks
     params:
-      demos_per_task: 6   # the paper records 2; 6 halves the state policies' over-fitting
+      demos_per_task: 2
+      # 3 more meta-train tasks per (set, family, type), both demo slots shown: without them
+      # a policy can memorise each training set's task type instead of reading the trial
+      extra_train_tasks: 3
       seed: 0
 
   # The gripper suite with state observations (paper section 4.2): the paper's architecture
@@ -121,7 +125,7 @@ stages:
     description: pi_I's trials on every gripper meta-train task, per task and pi_I seed
     deps: {demos: gripper_demos, trial_policy: gripper_wtl_trial}
     params:
-      trials_per_task: 2
+      trials_per_task: 1
       batch_envs: 64
       seed: 0
 
@@ -164,7 +168,7 @@ presets:
     reacher_trials: {batch_envs: 8}
     reacher_wtl: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     reacher_eval: {curve_tasks: 4, batch_envs: 8}
-    gripper_demos: {demos_per_task: 2, train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
+    gripper_demos: {extra_train_tasks: 1, train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
     gripper_bc: &gripper_smoke {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     gripper_mil: *gripper_smoke
     gripper_wtl_trial: *gripper_smoke
@@ -181,7 +185,7 @@ presets:
     reacher_wtl: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
     reacher_eval: {curve_tasks: 50}
     # the gripper's (appendix C.2): 500k steps, batch 8 tasks, 5 seeds, full target demos
-    gripper_demos: {demos_per_task: 2}
+    gripper_demos: {extra_train_tasks: 0}
     gripper_bc: &gripper_paper
       {steps: 500000, batch_tasks: 8, target_steps: 40, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 5000}
     gripper_mil: *gripper_paper

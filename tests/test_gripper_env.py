@@ -71,6 +71,19 @@ def test_task_suite_is_the_papers_768_tasks():
     kinds = {(t.family, t.task_type) for _, t in tasks}
     assert len(kinds) == 8
     assert task_suite(0) == tasks and task_suite(1) != tasks
+    # extra meta-train tasks come after the paper's, which stay put, and demonstrate both slots
+    more = task_suite(0, extra_train_tasks=1)
+    assert more[:768] == tasks and len(more) == 768 + 688
+    assert all(split == "meta_train" for split, _ in more[768:])
+    for (_, paper), (_, extra) in zip(
+        [t for t in tasks if t[0] == "meta_train"], more[768:], strict=True
+    ):
+        assert (extra.family, extra.task_type, extra.object_set) == (
+            paper.family,
+            paper.task_type,
+            paper.object_set,
+        )
+        assert extra.demo_slot != paper.demo_slot and extra.layout_seed != paper.layout_seed
 
 
 def test_bad_task_is_refused_by_field():

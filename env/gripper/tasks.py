@@ -151,10 +151,15 @@ class GripperTask:
         )
 
 
-def task_suite(seed: int = 0) -> list[tuple[str, GripperTask]]:
+def task_suite(seed: int = 0, extra_train_tasks: int = 0) -> list[tuple[str, GripperTask]]:
     """The paper's 768 tasks: every object set x family x type, with its split.
 
     Sets 0-85 are meta-train, 86-90 meta-val and 91-95 meta-test (their objects are unseen).
+    ``extra_train_tasks`` more meta-train tasks per (set, family, type) follow the 768 (which
+    stay the same): new layouts, the demo slot alternating from the paper task's. With one
+    task per (set, family, type) the demonstrated object tells a set's two types apart, so a
+    policy can memorise the type per training set instead of reading it from a trial; with
+    both slots demonstrated it cannot.
     """
     rng = np.random.default_rng(seed)
     tasks = []
@@ -164,4 +169,14 @@ def task_suite(seed: int = 0) -> list[tuple[str, GripperTask]]:
                 tasks.append(
                     (objects.split, GripperTask.sample(rng, family, task_type, objects.index))
                 )
+    extra_rng = np.random.default_rng([seed, 1])
+    for split, paper_task in list(tasks):
+        if split != "meta_train":
+            continue
+        for k in range(extra_train_tasks):
+            task = GripperTask.sample(
+                extra_rng, paper_task.family, paper_task.task_type, paper_task.object_set
+            )
+            slot = (paper_task.demo_slot + k + 1) % 2
+            tasks.append((split, replace(task, demo_slot=slot)))
     return tasks

@@ -26,6 +26,8 @@ class GripperDemosParams:
     train_sets: int = N_SETS - 2 * HELD_OUT_SETS
     val_sets: int = HELD_OUT_SETS
     test_sets: int = HELD_OUT_SETS
+    # meta-train tasks beyond the paper's, per (set, family, type) (env.gripper.tasks)
+    extra_train_tasks: int = 0
     images: bool = False  # add the scene camera (video) for vision policies
     batch_envs: int = 64
     seed: int = 0
@@ -38,7 +40,11 @@ def select_tasks(params: GripperDemosParams) -> list[TaskRecord]:
             raise ValueError(f"gripper_demos: {split} sets must be >= 0, got {limit}")
     sets_seen: dict[str, list[int]] = {split: [] for split in SPLITS}
     records = []
-    for split, task in task_suite(params.seed):
+    if params.extra_train_tasks < 0:
+        raise ValueError(
+            f"gripper_demos.extra_train_tasks must be >= 0, got {params.extra_train_tasks}"
+        )
+    for split, task in task_suite(params.seed, params.extra_train_tasks):
         seen = sets_seen[split]
         if task.object_set not in seen:
             if len(seen) >= limits[split]:
