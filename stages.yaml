@@ -175,8 +175,65 @@ presets:
     gripper_trials: {trials_per_task: 1, batch_envs: 16}
     gripper_wtl: *gripper_smoke
     gripper_eval: {curve_tasks: 4, batch_envs: 8}
-  vision:    # the gripper demonstrations with the scene camera (for vision policies)
-    gripper_demos: {images: true, batch_envs: 16}
+  # The gripper vision pipeline (`wtl run --preset vision gripper_eval`): the same stages,
+  # the scene camera in every dataset, policies that see the 100x100 view and the 7-D gripper
+  # state (spatial-softmax keypoints; separate vision nets for the actor and the embeddings).
+  # CPU-sized: 8 training object sets, one seed, 300 steps (docs/gripper.md has the numbers).
+  vision:
+    gripper_demos: {images: true, extra_train_tasks: 0, train_sets: 8, val_sets: 1, test_sets: 2, batch_envs: 16}
+    gripper_bc: &vision_train
+      steps: 300
+      batch_tasks: 4
+      target_steps: 5
+      lr: 0.0005          # the paper's vision lr
+      seeds: [0]
+      snapshots: 2
+      log_every: 25
+      policy_config: &vision_policy
+        <<: *gripper_policy
+        image_key: observation.images.scene
+        state_dims: [0, 1, 2, 3, 4, 5, 6]
+        mdn_components: 20
+        keypoints: 16
+        subsample_length: 20
+    gripper_mil: {<<: *vision_train, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
+    gripper_wtl_trial: {<<: *vision_train, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
+    gripper_trials: {trials_per_task: 1, batch_envs: 16}
+    gripper_wtl:
+      <<: *vision_train
+      policy_config:
+        <<: *vision_policy
+        demo_embedding: temporal_conv
+        trial_embedding: temporal_conv
+        use_trial_success: true
+    gripper_eval: {curve_tasks: 8, batch_envs: 16, summary_recording: true}
+  # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
+  vision_paper:
+    gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}
+    gripper_bc: &vision_paper_train
+      steps: 60000
+      batch_tasks: 8
+      target_steps: 40
+      lr: 0.0005
+      seeds: [0, 1, 2, 3, 4]
+      snapshots: 10
+      log_every: 1000
+      policy_config: &vision_paper_policy
+        <<: *gripper_policy
+        image_key: observation.images.scene
+        state_dims: [0, 1, 2, 3, 4, 5, 6]
+        mdn_components: 20
+    gripper_mil: {<<: *vision_paper_train, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
+    gripper_wtl_trial: {<<: *vision_paper_train, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
+    gripper_trials: {trials_per_task: 1, batch_envs: 32}
+    gripper_wtl:
+      <<: *vision_paper_train
+      policy_config:
+        <<: *vision_paper_policy
+        demo_embedding: temporal_conv
+        trial_embedding: temporal_conv
+        use_trial_success: true
+    gripper_eval: {batch_envs: 40, summary_recording: true}
   paper:     # the paper's scale (appendix B, C.1): 10,000 / 1,000 tasks, 50k steps, batch 100
     reacher_demos: {n_train_tasks: 10000, n_val_tasks: 100, n_test_tasks: 1000, batch_envs: 128}
     reacher_bc: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}

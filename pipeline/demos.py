@@ -6,8 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.lerobot_io import StateDatasetWriter, StockDatasetWriter
-from pipeline.rollout import episode_seed, make_vector_env, rollout_in_batches
+from pipeline.lerobot_io import episode_writer
+from pipeline.rollout import (
+    episode_seed,
+    image_observations,
+    make_vector_env,
+    rollout_in_batches,
+)
 from pipeline.suites import Suite
 from pipeline.tasks import SPLITS, TaskRecord, split_ranges, write_tasks
 
@@ -44,14 +49,8 @@ def record_demonstrations(
     env_tasks = [suite.demonstration_task(t.facts, k) for t, k in jobs]
     repo_id = f"wtl/{ctx.stage}"
     features = suite.features(images=images)
-    if images:
-        writer = StockDatasetWriter(
-            ctx.output, repo_id, suite.fps, features, robot_type=suite.robot_type, videos=True
-        )
-        env_kwargs = {"obs_type": "pixels_agent_pos"}
-    else:
-        writer = StateDatasetWriter(ctx.output, repo_id, suite.fps, features, suite.robot_type)
-        env_kwargs = {}
+    writer = episode_writer(ctx.output, repo_id, suite, features, images)
+    env_kwargs = image_observations(images)
     expert = suite.make_expert(seed)
     envs = make_vector_env(suite.env_id, min(batch_envs, len(jobs)), **env_kwargs)
     bar = ctx.progress(len(jobs), "demos", unit="ep")

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.episode_images import load_episode_images, video_keys
 from pipeline.lerobot_io import read_columns
 from pipeline.tasks import TaskRecord, read_tasks
 
@@ -27,6 +28,7 @@ class EpisodeBank:
     columns: dict[str, np.ndarray]  # per-episode values of the extra columns asked for
     tasks: list[TaskRecord]
     header: dict
+    images: np.ndarray | None = None  # (E, T, 3, 100, 100) uint8 camera views, if loaded
 
     @property
     def num_episodes(self) -> int:
@@ -43,15 +45,17 @@ class EpisodeBank:
             "rewards": self.rewards[episodes],
             "lengths": self.lengths[episodes],
             "success": self.success[episodes],
+            "images": None if self.images is None else self.images[episodes],
         }
 
     def tasks_in(self, split: str) -> list[TaskRecord]:
         return [t for t in self.tasks if t.split == split]
 
 
-def load_episode_bank(root: Path, extra: tuple[str, ...] = ()) -> EpisodeBank:
+def load_episode_bank(root: Path, extra: tuple[str, ...] = (), images: bool = False) -> EpisodeBank:
     """All episodes of a wtl episode dataset. ``extra``: per-frame columns to keep per episode
-    (their first frame's value, e.g. ``task_id``, ``cond_episode_index``)."""
+    (their first frame's value, e.g. ``task_id``, ``cond_episode_index``); ``images``: decode
+    the dataset's camera video into policy views (pipeline.episode_images)."""
     root = Path(root)
     header, tasks = read_tasks(root)
     keys = [STATE, ACTION, REWARD, SUCCESS, "episode_index", *extra]
@@ -72,7 +76,14 @@ def load_episode_bank(root: Path, extra: tuple[str, ...] = ()) -> EpisodeBank:
     success = np.zeros(n, dtype=bool)
     np.logical_or.at(success, episode, data[SUCCESS].reshape(len(episode)))
     columns = {k: data[k].reshape(len(episode), -1)[starts].squeeze(-1) for k in extra}
+    views = None
+    if images:
+        keys = video_keys(root)
+        if not keys:
+            raise ValueError(f"{root}: no camera video to load (made without images?)")
+        views = load_episode_images(root, keys[0], lengths, horizon)
     return EpisodeBank(
+        images=views,
         states=padded(data[STATE]),
         actions=padded(data[ACTION]),
         rewards=padded(rewards),

@@ -315,3 +315,13 @@ def _to_numpy(column: pa.Array) -> np.ndarray:
         values = values.flatten()
     array = values.to_numpy(zero_copy_only=False)
     return array.reshape(len(column), *shape) if shape else array
+
+
+def episode_writer(root: Path, repo_id: str, suite, features: dict, images: bool = False):
+    """The writer for a suite's episodes: LeRobot's own (camera frames as video) when the
+    episodes carry images, else our fast state-only writer."""
+    if images:
+        return StockDatasetWriter(
+            root, repo_id, suite.fps, features, robot_type=suite.robot_type, videos=True
+        )
+    return StateDatasetWriter(root, repo_id, suite.fps, features, suite.robot_type)

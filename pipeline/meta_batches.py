@@ -16,10 +16,25 @@ from policies.contextual.configuration_contextual import ContextualPolicyConfig
 from policies.contextual.context import demo_context, trial_context
 
 
-def _target(bank: EpisodeBank, episodes: np.ndarray, size: int, rng) -> dict[str, np.ndarray]:
+def _target(
+    bank: EpisodeBank, episodes: np.ndarray, size: int, rng, config: ContextualPolicyConfig
+) -> dict[str, np.ndarray]:
     index = subsample_batch(bank.lengths[episodes], size, rng)
     rows = episodes[:, None]
-    return {"observation.state": bank.states[rows, index], "action": bank.actions[rows, index]}
+    out = {"observation.state": bank.states[rows, index], "action": bank.actions[rows, index]}
+    if config.uses_images:
+        out[config.image_key] = _images(bank)[rows, index]
+    return out
+
+
+def _images(bank: EpisodeBank) -> np.ndarray:
+    if bank.images is None:
+        raise ValueError("a vision policy trains on camera views: load the bank with images")
+    return bank.images
+
+
+def _episode_images(bank: EpisodeBank, episodes: np.ndarray, config) -> np.ndarray | None:
+    return _images(bank)[episodes] if config.uses_images else None
 
 
 class ImitationSampler:
@@ -47,9 +62,15 @@ class ImitationSampler:
         cond_k = rng.integers(k, size=batch_tasks)
         target_k = (cond_k + rng.integers(1, k, size=batch_tasks)) % k  # always a different demo
         cond, target = self.demos[tasks, cond_k], self.demos[tasks, target_k]
-        batch = _target(self.bank, target, self.target_steps, rng)
+        batch = _target(self.bank, target, self.target_steps, rng, self.config)
         batch.update(
-            demo_context(self.config, self.bank.states[cond], self.bank.lengths[cond], rng)
+            demo_context(
+                self.config,
+                self.bank.states[cond],
+                self.bank.lengths[cond],
+                rng,
+                _episode_images(self.bank, cond, self.config),
+            )
         )
         batch["_cond_episode"], batch["_target_episode"] = cond, target
         return batch
@@ -88,8 +109,10 @@ class RetrialSampler:
         cond = self.trials.columns["cond_episode_index"][trials].astype(np.int64)
         demo = self.demos.select(cond)
         trial = self.trials.select(trials)
-        batch = _target(self.demos, target, self.target_steps, rng)
-        batch.update(demo_context(self.config, demo["states"], demo["lengths"], rng))
+        batch = _target(self.demos, target, self.target_steps, rng, self.config)
+        batch.update(
+            demo_context(self.config, demo["states"], demo["lengths"], rng, demo["images"])
+        )
         batch.update(
             trial_context(
                 self.config,
@@ -101,6 +124,8 @@ class RetrialSampler:
                 rng,
                 demo["states"],
                 demo["lengths"],
+                images=trial["images"],
+                demo_images=demo["images"],
             )
         )
         batch["_cond_episode"], batch["_target_episode"] = cond, target

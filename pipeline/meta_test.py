@@ -16,8 +16,10 @@ from typing import Any
 import numpy as np
 import torch
 
+from pipeline.episode_images import policy_view
 from pipeline.rollout import Episode, episode_seed, rollout_in_batches
 from pipeline.suites import Suite
+from policies.contextual.configuration_contextual import IMAGE_SHAPE
 from policies.contextual.context import demo_context, to_tensors, trial_context
 from policies.contextual.modeling_contextual import ContextualPolicy
 
@@ -41,6 +43,7 @@ class Demos:
     states: np.ndarray
     lengths: np.ndarray
     source_episodes: np.ndarray  # episode index in the demos dataset (-1: recorded on the fly)
+    images: np.ndarray | None = None  # (N, T, 3, 100, 100) camera views, for vision policies
 
     def __len__(self) -> int:
         return len(self.task_ids)
@@ -52,6 +55,7 @@ class Demos:
             self.states[index],
             self.lengths[index],
             self.source_episodes[index],
+            None if self.images is None else self.images[index],
         )
 
 
@@ -67,23 +71,40 @@ class MetaTestResult:
 
 
 def pad_episodes(episodes: Sequence[Episode]) -> dict[str, np.ndarray]:
-    """Episodes as padded arrays (states, actions, rewards, lengths, success)."""
+    """Episodes as padded arrays (states, actions, rewards, lengths, success, and the camera
+    views of image observations, else None)."""
     lengths = np.array([e.length for e in episodes])
     horizon = int(lengths.max())
 
-    def stack(get, tail):
-        out = np.zeros((len(episodes), horizon, *tail), dtype=np.float32)
+    def stack(get, tail, dtype=np.float32):
+        out = np.zeros((len(episodes), horizon, *tail), dtype=dtype)
         for i, e in enumerate(episodes):
             out[i, : e.length] = get(e)
         return out
 
+    images = None
+    if isinstance(episodes[0].observations, dict):
+        images = stack(lambda e: policy_view(e.observations["pixels"]), IMAGE_SHAPE, np.uint8)
     return {
-        "states": stack(lambda e: e.observations, episodes[0].observations.shape[1:]),
+        "images": images,
+        "states": stack(lambda e: observed_state(e.observations), (state_width(episodes[0]),)),
         "actions": stack(lambda e: e.actions, episodes[0].actions.shape[1:]),
         "rewards": stack(lambda e: e.rewards, ()),
         "lengths": lengths,
         "success": np.array([e.success for e in episodes]),
     }
+
+
+def observed_state(observations: np.ndarray | dict) -> np.ndarray:
+    """The state part of (batched) observations: image observations carry the env's full
+    state beside the pixels, which is what datasets store as ``observation.state``."""
+    if isinstance(observations, dict):
+        return observations["environment_state"]
+    return observations
+
+
+def state_width(episode: Episode) -> int:
+    return observed_state(episode.observations).shape[-1]
 
 
 def final_episode_seed(seed: int, task_id: int) -> int:
@@ -100,7 +121,8 @@ def policy_act_fn(
 ) -> Callable[[np.ndarray, int], np.ndarray]:
     """The batch policy for episodes ``index``: context embedded once, then one call a step."""
     config, device = policy.config, next(policy.parameters()).device
-    inputs = demo_context(config, demos.states[index], demos.lengths[index])
+    demo_images = None if demos.images is None else demos.images[index]
+    inputs = demo_context(config, demos.states[index], demos.lengths[index], None, demo_images)
     if trials is not None:
         inputs.update(
             trial_context(
@@ -113,6 +135,8 @@ def policy_act_fn(
                 None,
                 demos.states[index],
                 demos.lengths[index],
+                images=None if trials["images"] is None else trials["images"][index],
+                demo_images=demo_images,
             )
         )
     if not inputs:  # BC: no context
@@ -121,9 +145,12 @@ def policy_act_fn(
         with torch.no_grad():
             context = policy.embed_context(to_tensors(inputs, device))
 
-    def act(obs: np.ndarray, _step: int) -> np.ndarray:
-        state = torch.as_tensor(obs, dtype=torch.float32, device=device)
-        return policy.act(state, context, sample=sample).cpu().numpy()
+    def act(obs: np.ndarray | dict, _step: int) -> np.ndarray:
+        state = torch.as_tensor(observed_state(obs), dtype=torch.float32, device=device)
+        images = None
+        if config.uses_images:
+            images = torch.as_tensor(policy_view(obs["pixels"]), device=device)
+        return policy.act(state, context, sample=sample, images=images).cpu().numpy()
 
     return act
 
@@ -193,6 +220,7 @@ def record_demos(suite: Suite, envs, facts: list[dict], task_ids: np.ndarray, se
         padded["states"],
         padded["lengths"],
         np.full(len(tasks), -1),
+        padded["images"],
     )
 
 

@@ -125,6 +125,11 @@ def make_vector_env(env_id: str, num_envs: int, **kwargs):
     return gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync", **kwargs)
 
 
+def image_observations(images: bool) -> dict[str, str]:
+    """make_vector_env kwargs for camera observations (pixels + the state beside them)."""
+    return {"obs_type": "pixels_agent_pos"} if images else {}
+
+
 def episode_seed(*keys: int) -> int:
     """A reset seed that depends only on ``keys`` (stage seed, task id, episode number...)."""
     return int(np.random.SeedSequence(list(keys)).generate_state(1)[0])

@@ -35,6 +35,7 @@ class Suite:
     scene_sketch: Callable[[Any], dict] | None = None  # states -> named ScenePoints (viewers)
     group_name: str = "group"  # what group_of groups by: results carry per_<group_name>
     outcome_labels: tuple[str, ...] | None = None  # names of the datasets' `outcome` values
+    vision_name: str | None = None  # the results key of vision policies' evaluations
 
     def demonstration_task(self, facts: dict, k: int) -> Any:
         return self.demo_task(facts, k) if self.demo_task else self.task_from_facts(facts)
@@ -89,6 +90,7 @@ def _gripper() -> Suite:
 
     return Suite(
         name="gripper_state",
+        vision_name="gripper_vision",
         env_id="wtl/Gripper-v0",
         fps=gripper_data.FPS,
         robot_type=gripper_data.ROBOT_TYPE,

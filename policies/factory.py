@@ -46,9 +46,8 @@ def make_policy(
     **overrides,
 ) -> ContextualPolicy:
     cls = get_policy_class(policy_type)
-    config: ContextualPolicyConfig = cls.config_class(
-        device=device, **state_action_features(state_dim, action_dim), **overrides
-    )
+    features = state_action_features(state_dim, action_dim, overrides.get("image_key", ""))
+    config: ContextualPolicyConfig = cls.config_class(device=device, **features, **overrides)
     return cls(config, dataset_stats=dataset_stats).to(device)
 
 

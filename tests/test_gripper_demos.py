@@ -110,3 +110,54 @@ def test_images_preset_writes_scene_video(tmp_path):
     assert item["observation.state"].shape == (25,)
     card = (root / "README.md").read_text()
     assert "observation.images.scene" in card
+    _vision_policy_trains_and_acts_on(root, dataset)
+
+
+def _vision_policy_trains_and_acts_on(root, dataset):
+    """The vision path end to end on real frames: the bank's policy views are the decoded
+    video's frames, cropped and resized; a vision MIL takes a training step on them and acts
+    in image-observation envs."""
+    from pipeline.episode_bank import load_episode_bank
+    from pipeline.episode_images import policy_view
+    from pipeline.meta_batches import ImitationSampler
+    from pipeline.meta_test import run_meta_test
+    from pipeline.rollout import image_observations, make_vector_env
+    from pipeline.stages.evaluate import meta_test_demos
+    from pipeline.suites import get_suite
+    from policies.contextual.context import to_tensors
+    from policies.factory import make_policy
+
+    bank = load_episode_bank(root, ("task_id",), images=True)
+    assert bank.images.shape == (bank.num_episodes, bank.states.shape[1], 3, 100, 100)
+    item = dataset[3]  # episode 0 is longer than 3 steps (the expert needs > 3)
+    decoded = policy_view((item["observation.images.scene"][None] * 255).round().byte())
+    diff = np.abs(bank.images[0, 3].astype(int) - decoded[0].astype(int))
+    assert diff.mean() < 2.0
+    stats = json.loads((root / "meta" / "stats.json").read_text())
+    policy = make_policy(
+        "mil",
+        25,
+        7,
+        stats,
+        image_key="observation.images.scene",
+        state_dims=list(range(7)),
+        demo_embedding="temporal_conv",
+        subsample_length=20,
+        keypoints=4,
+        head="mdn",
+    )
+    batch = ImitationSampler(bank, policy.config, target_steps=3).sample(
+        2, np.random.default_rng(0)
+    )
+    assert batch["demo.observation.images.scene"].shape == (2, 20, 3, 100, 100)
+    loss, _ = policy(to_tensors(batch, "cpu"))
+    loss.backward()
+    assert policy.frame_encoder.net[0].weight.grad.abs().sum() > 0
+    assert policy.episode_encoder.net[0].weight.grad.abs().sum() > 0
+    suite = get_suite(bank.header["env_id"])
+    demos = meta_test_demos(bank, "meta_train", 2)
+    envs = make_vector_env(suite.env_id, 2, **image_observations(True))
+    result = run_meta_test(suite, envs, demos, {"mil": policy.eval()}, 0, include_expert=False)
+    envs.close()
+    assert len(result.episodes["mil"]) == 2
+    assert "pixels" in result.episodes["mil"][0].observations

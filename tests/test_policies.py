@@ -194,6 +194,47 @@ def test_imitation_target_demo_differs_from_the_conditioning_demo(smoke_demos):
     assert torch.isfinite(loss)
 
 
+def test_vision_policy_sees_the_image_and_only_its_state_dims():
+    stats = {
+        "observation.state": {"mean": [0.1] * 12, "std": [2.0] * 12},
+        "action": {"mean": [0.0, 0.1], "std": [0.5, 0.4]},
+    }
+    policy = make_policy(
+        "mil",
+        12,
+        2,
+        stats,
+        image_key="observation.images.scene",
+        state_dims=[0, 1, 2],
+        demo_embedding="temporal_conv",
+        subsample_length=20,
+        keypoints=4,
+    )
+    assert policy.normalize_state.mean.shape == (3,)
+    assert policy.frame_encoder is not policy.episode_encoder
+    g = torch.Generator().manual_seed(0)
+    images = torch.randint(0, 256, (3, 3, 100, 100), dtype=torch.uint8, generator=g)
+    demo = {
+        "demo.observation.state": torch.randn(3, 20, 12, generator=g),
+        "demo.observation.images.scene": torch.randint(
+            0, 256, (3, 20, 3, 100, 100), dtype=torch.uint8, generator=g
+        ),
+    }
+    state = 0.1 * torch.randn(3, 12, generator=g)
+    context = policy.embed_context(demo)
+    base = policy.act(state, context, images=images)
+    assert not torch.allclose(base, policy.act(state, context, images=255 - images))
+    hidden = state.clone()
+    hidden[:, 5:] += 1.0  # dims the policy does not see
+    torch.testing.assert_close(base, policy.act(hidden, context, images=images))
+    # uint8 and [0, 1] float views are the same input
+    torch.testing.assert_close(base, policy.act(state, context, images=images.float() / 255))
+    other = dict(
+        demo, **{"demo.observation.images.scene": 255 - demo["demo.observation.images.scene"]}
+    )
+    assert not torch.allclose(context, policy.embed_context(other))
+
+
 def test_spatial_softmax_finds_the_peak_and_the_encoder_learns():
     from policies.blocks.vision import SpatialSoftmax, VisionEncoder
 

@@ -9,10 +9,15 @@ import numpy as np
 from data_cards import render_card
 from pipeline.checkpoints import load_seeds
 from pipeline.episode_bank import load_episode_bank
-from pipeline.lerobot_io import StateDatasetWriter, constant_column
+from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import Demos, policy_act_fn
 from pipeline.registry import stage
-from pipeline.rollout import episode_seed, make_vector_env, rollout_in_batches
+from pipeline.rollout import (
+    episode_seed,
+    image_observations,
+    make_vector_env,
+    rollout_in_batches,
+)
 from pipeline.suites import get_suite
 from pipeline.tasks import TaskRecord, split_ranges, write_tasks
 
@@ -42,9 +47,10 @@ class TrialsParams:
 
 @stage("collect_trials", params=TrialsParams, output="dataset", inputs=("demos", "trial_policy"))
 def collect_trials(params: TrialsParams, ctx) -> None:
-    demos = load_episode_bank(ctx.inputs["demos"], extra=("task_id",))
-    suite = get_suite(demos.header["env_id"])
     policies = load_seeds(ctx.inputs["trial_policy"], "wtl_trial", params.device)
+    vision = any(p.config.uses_images for p in policies.values())
+    demos = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=vision)
+    suite = get_suite(demos.header["env_id"])
     rng = np.random.default_rng(params.seed)
     tasks = [t for t in demos.tasks if t.split in params.splits]
     if not tasks:
@@ -63,8 +69,11 @@ def collect_trials(params: TrialsParams, ctx) -> None:
         demos.states[cond],
         demos.lengths[cond],
         cond,
+        None if demos.images is None else demos.images[cond],
     )
-    envs = make_vector_env(suite.env_id, min(params.batch_envs, len(jobs)))
+    envs = make_vector_env(
+        suite.env_id, min(params.batch_envs, len(jobs)), **image_observations(vision)
+    )
     bar = ctx.progress(len(jobs), "trials", unit="ep")
     episodes = []
     for policy_seed, policy in policies.items():
@@ -84,9 +93,8 @@ def collect_trials(params: TrialsParams, ctx) -> None:
         )
     envs.close()
 
-    writer = StateDatasetWriter(
-        ctx.output, f"wtl/{ctx.stage}", suite.fps, suite.features(TRIAL_FEATURES), suite.robot_type
-    )
+    features = suite.features(TRIAL_FEATURES, images=vision)
+    writer = episode_writer(ctx.output, f"wtl/{ctx.stage}", suite, features, vision)
     records = {t.task_id: TaskRecord(t.task_id, t.split, t.facts, t.description) for t in tasks}
     for (policy_seed, task, trial, cond_episode), episode in zip(jobs, episodes, strict=True):
         n = episode.length

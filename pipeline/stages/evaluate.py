@@ -15,12 +15,12 @@ import numpy as np
 from data_cards import render_card
 from pipeline.checkpoints import load_seeds, seed_paths, snapshot_paths
 from pipeline.episode_bank import load_episode_bank
-from pipeline.lerobot_io import StateDatasetWriter, constant_column
+from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import METHODS, PHASE_OF, PHASES, Demos, run_meta_test, summary
 from pipeline.plots import group_bars_plot, learning_curve_plot
 from pipeline.registry import stage
 from pipeline.results import RESULTS_FILE
-from pipeline.rollout import make_vector_env
+from pipeline.rollout import image_observations, make_vector_env
 from pipeline.suites import get_suite
 from pipeline.tasks import TaskRecord, split_ranges, write_tasks
 from pipeline.viz import DatasetView, outcome_matrix, write_summary_recording
@@ -74,6 +74,7 @@ def meta_test_demos(bank, split: str, n_tasks: int) -> Demos:
         bank.states[first],
         bank.lengths[first],
         first,
+        None if bank.images is None else bank.images[first],
     )
 
 
@@ -120,15 +121,18 @@ def _metric(suite, result, method) -> list[float]:
     inputs=("demos", "bc", "mil", "wtl_trial", "wtl"),
 )
 def evaluate(params: EvaluateParams, ctx) -> None:
-    bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",))
-    suite = get_suite(bank.header["env_id"])
-    demos = meta_test_demos(bank, params.split, params.n_tasks)
     seeds = _common_seeds(ctx.inputs)
     finals = {s: {} for s in seeds}
     for method in POLICY_METHODS:
         for seed, policy in load_seeds(ctx.inputs[method], method, params.device).items():
             finals[seed][method] = policy
-    envs = make_vector_env(suite.env_id, min(params.batch_envs, len(demos)))
+    vision = any(p.config.uses_images for f in finals.values() for p in f.values())
+    bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=vision)
+    suite = get_suite(bank.header["env_id"])
+    demos = meta_test_demos(bank, params.split, params.n_tasks)
+    envs = make_vector_env(
+        suite.env_id, min(params.batch_envs, len(demos)), **image_observations(vision)
+    )
     bar = ctx.progress(len(demos) * (1 + 4 * len(seeds)), "meta-test", unit="ep")
     results = {}
     for i, seed in enumerate(seeds):
@@ -145,13 +149,8 @@ def evaluate(params: EvaluateParams, ctx) -> None:
     envs.close()
 
     # -- the rollouts dataset: every episode, trials before the re-trials that used them ----
-    writer = StateDatasetWriter(
-        ctx.output,
-        f"wtl/{ctx.stage}",
-        suite.fps,
-        suite.features(ROLLOUT_FEATURES),
-        suite.robot_type,
-    )
+    features = suite.features(ROLLOUT_FEATURES, images=vision)
+    writer = episode_writer(ctx.output, f"wtl/{ctx.stage}", suite, features, vision)
     records = {
         int(t): TaskRecord(int(t), params.split, f, "")
         for t, f in zip(demos.task_ids, demos.facts, strict=True)
@@ -224,25 +223,22 @@ def evaluate(params: EvaluateParams, ctx) -> None:
         "labels": list(labels),
         "counts": counts.tolist(),
     }
-    body = {
-        suite.name: table,
-        "curves": {suite.name: curve},
-        "outcome_matrices": {suite.name: matrix},
-    }
+    name = suite.vision_name if vision else suite.name  # gripper_vision / gripper_state
+    body = {name: table, "curves": {name: curve}, "outcome_matrices": {name: matrix}}
     (ctx.output / "meta" / RESULTS_FILE).write_text(json.dumps(body, indent=2) + "\n")
     if suite.metric == "success_rate":
         group_bars_plot(
             table,
             suite.group_name,
             ctx.output / "figure6.png",
-            title=f"{suite.name}: meta-test success rate (95% CI over tasks x seeds)",
+            title=f"{name}: meta-test success rate (95% CI over tasks x seeds)",
         )
     learning_curve_plot(
         curve,
         table,
         suite.metric,
         ctx.output / "figure4.png",
-        title=f"{suite.name}: meta-test {suite.metric} after one demo (+ one trial)",
+        title=f"{name}: meta-test {suite.metric} after one demo (+ one trial)",
     )
     if params.summary_recording:
         write_summary_recording(rollouts, ctx.output / SUMMARY_RECORDING)

@@ -163,7 +163,8 @@ def train(
 def train_policy(params: TrainParams, ctx) -> None:
     if params.policy not in ("bc", "mil", "wtl_trial"):
         raise ValueError(f"train_policy.policy: {params.policy!r} not one of bc, mil, wtl_trial")
-    bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",))
+    images = bool(params.policy_config.get("image_key"))
+    bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=images)
     train(
         params,
         ctx,
@@ -179,9 +180,10 @@ def train_policy(params: TrainParams, ctx) -> None:
 def train_retrial(params: TrainParams, ctx) -> None:
     if params.policy != "wtl":
         raise ValueError(f"train_retrial.policy: {params.policy!r}; the re-trial policy is 'wtl'")
-    demos = load_episode_bank(ctx.inputs["demos"], extra=("task_id",))
+    images = bool(params.policy_config.get("image_key"))
+    demos = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=images)
     trials = load_episode_bank(
-        ctx.inputs["trials"], extra=("task_id", "cond_episode_index", "policy_seed")
+        ctx.inputs["trials"], extra=("task_id", "cond_episode_index", "policy_seed"), images=images
     )
     missing = set(params.seeds) - set(int(s) for s in np.unique(trials.columns["policy_seed"]))
     if missing:

@@ -12,6 +12,11 @@ Args most users change:
     trial_embedding: ``none``, ``mean`` (reacher) or ``temporal_conv`` (gripper).
     sample_actions: sample from the head when acting (the trial policy explores this way).
     optimizer_lr: Adam learning rate (paper: 1e-3 state-space).
+Vision (the paper's gripper vision policies):
+    image_key: the camera feature (``observation.images.scene``); empty for state policies.
+    state_dims: the dims of ``observation.state`` the policy sees (vision: the 7 gripper
+        dims, so objects are seen only in the image); empty for all of them.
+    keypoints: spatial-softmax keypoints per vision network (2 numbers each).
 Other args:
     layer_norm: LayerNorm after each actor hidden layer (paper's gripper actor).
     embedding_hidden / embedding_dim: the mean-embedding MLP and its output width.
@@ -38,6 +43,7 @@ HEADS = ("mse", "gaussian", "mdn")
 STATE_KEY = "observation.state"
 ACTION_KEY = "action"
 RELATIVE_ACTION_STATS = "action.relative_to_state"
+IMAGE_SHAPE = (3, 100, 100)  # the policy's view of a camera frame (env.gripper.camera)
 
 
 @dataclass
@@ -57,6 +63,9 @@ class ContextualPolicyConfig(PreTrainedConfig):
     sample_actions: bool = False
     use_trial_success: bool = False
     relative_action_dims: list[int] = field(default_factory=list)
+    image_key: str = ""
+    state_dims: list[int] = field(default_factory=list)
+    keypoints: int = 32
     optimizer_lr: float = 1e-3
     action_low: float | list[float] = -1.0  # the env's action box (per dim or one bound)
     action_high: float | list[float] = 1.0
@@ -86,6 +95,10 @@ class ContextualPolicyConfig(PreTrainedConfig):
         return self.output_features[ACTION_KEY].shape[0]
 
     @property
+    def uses_images(self) -> bool:
+        return bool(self.image_key)
+
+    @property
     def uses_demo(self) -> bool:
         return self.demo_embedding != "none"
 
@@ -98,6 +111,15 @@ class ContextualPolicyConfig(PreTrainedConfig):
             raise ValueError(f"{type(self).__name__}: input feature {STATE_KEY!r} is required")
         if ACTION_KEY not in (self.output_features or {}):
             raise ValueError(f"{type(self).__name__}: output feature {ACTION_KEY!r} is required")
+        if self.uses_images and self.image_key not in self.input_features:
+            raise ValueError(
+                f"{type(self).__name__}: image_key {self.image_key!r} is not an input feature"
+            )
+        bad = [d for d in self.state_dims if not 0 <= d < self.state_dim]
+        if bad:
+            raise ValueError(
+                f"{type(self).__name__}.state_dims: {bad} not dims of the {self.state_dim}-D state"
+            )
         shared = min(self.state_dim, self.action_dim)
         bad = [d for d in self.relative_action_dims if not 0 <= d < shared]
         if bad:
@@ -125,9 +147,13 @@ class ContextualPolicyConfig(PreTrainedConfig):
         return None
 
 
-def state_action_features(state_dim: int, action_dim: int) -> dict[str, dict]:
-    """``input_features`` / ``output_features`` kwargs for a state-space policy config."""
+def state_action_features(state_dim: int, action_dim: int, image_key: str = "") -> dict[str, dict]:
+    """``input_features`` / ``output_features`` kwargs for a policy config (with the camera
+    view, 3 x 100 x 100, for vision policies)."""
+    inputs = {STATE_KEY: PolicyFeature(FeatureType.STATE, (state_dim,))}
+    if image_key:
+        inputs[image_key] = PolicyFeature(FeatureType.VISUAL, IMAGE_SHAPE)
     return {
-        "input_features": {STATE_KEY: PolicyFeature(FeatureType.STATE, (state_dim,))},
+        "input_features": inputs,
         "output_features": {ACTION_KEY: PolicyFeature(FeatureType.ACTION, (action_dim,))},
     }

@@ -33,14 +33,19 @@ def demo_context(
     states: np.ndarray,
     lengths: np.ndarray,
     rng: np.random.Generator | None = None,
+    images: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
+    """``images``: the demos' camera views (E, T, 3, 100, 100), for vision policies."""
     if config.demo_embedding == "none":
         return {}
     if config.demo_embedding == "last_state":
         index = (np.asarray(lengths) - 1)[:, None]
     else:
         index = subsample_batch(lengths, config.subsample_length, rng)
-    return {DEMO_STATE: _gather(states, index)}
+    out = {DEMO_STATE: _gather(states, index)}
+    if config.uses_images:
+        out[f"demo.{config.image_key}"] = _gather(_required(images, "demo"), index)
+    return out
 
 
 def trial_context(
@@ -53,6 +58,8 @@ def trial_context(
     rng: np.random.Generator | None = None,
     demo_states: np.ndarray | None = None,
     demo_lengths: np.ndarray | None = None,
+    images: np.ndarray | None = None,
+    demo_images: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     out: dict[str, np.ndarray] = {}
     if config.trial_embedding == "mean":
@@ -77,9 +84,19 @@ def trial_context(
                 DEMO_STATE: _gather(demo_states, demo_index),
             }
         )
+        if config.uses_images:
+            key = config.image_key
+            out[f"trial.{key}"] = _gather(_required(images, "trial"), index)
+            out[f"demo.{key}"] = _gather(_required(demo_images, "demo"), demo_index)
     if config.use_trial_success:
         out[TRIAL_SUCCESS] = np.where(np.asarray(success, dtype=bool), 1.0, -1.0)
     return out
+
+
+def _required(images: np.ndarray | None, which: str) -> np.ndarray:
+    if images is None:
+        raise ValueError(f"a vision policy needs the {which} episodes' camera views (images)")
+    return images
 
 
 def to_tensors(batch: dict[str, np.ndarray], device: str | torch.device) -> dict[str, Tensor]:
@@ -90,6 +107,10 @@ def to_tensors(batch: dict[str, np.ndarray], device: str | torch.device) -> dict
         if key.startswith("_"):
             continue
         value = np.asarray(value)
-        dtype = torch.bool if value.dtype == bool else torch.float32
+        # camera views stay uint8 until the policy (4x less to move to the device)
+        if value.dtype == bool:
+            dtype = torch.bool
+        else:
+            dtype = torch.uint8 if value.dtype == np.uint8 else torch.float32
         out[key] = torch.as_tensor(value, dtype=dtype, device=device)
     return out

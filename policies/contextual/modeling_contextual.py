@@ -11,11 +11,16 @@ Batches (all tensors, unnormalised; the policy normalises with the stats it was 
     trial.success            (B,)                  +1 / -1
     trial.mask               (B, Tt)               valid steps of padded trials (mean embedding)
 
+Vision policies (``image_key`` set, e.g. ``observation.images.scene``) also take the camera
+views (uint8 or [0, 1], 3 x 100 x 100) under ``<image_key>``, ``demo.<image_key>`` and
+``trial.<image_key>``, shaped like the matching states but for the last three dims.
+
 Context is computed once per episode (``embed_context``) and reused at every step.
 """
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
 from torch import Tensor
@@ -24,6 +29,7 @@ from policies.blocks.embeddings import MeanTransitionEmbedding, TemporalConvEmbe
 from policies.blocks.heads import make_head
 from policies.blocks.mlp import mlp, output_width
 from policies.blocks.normalize import Normalizer
+from policies.blocks.vision import VisionEncoder
 from policies.contextual.configuration_contextual import (
     ACTION_KEY,
     RELATIVE_ACTION_STATS,
@@ -50,19 +56,30 @@ class ContextualPolicy(PreTrainedPolicy):
         config.validate_features()
         self.config = config
         stats = dataset_stats or {}
-        s, a = config.state_dim, config.action_dim
-        self.normalize_state = Normalizer(s, stats.get(STATE_KEY))
+        seen = config.state_dims or list(range(config.state_dim))
+        self.register_buffer("state_index", torch.tensor(seen, dtype=torch.long), persistent=False)
+        s, a = len(seen), config.action_dim
+        self.normalize_state = Normalizer(s, _select(stats.get(STATE_KEY), seen))
         action_stats = RELATIVE_ACTION_STATS if config.relative_action_dims else ACTION_KEY
         self.normalize_action = Normalizer(a, stats.get(action_stats))
         u = config.subsample_length
 
+        # per step of an episode (and of the current observation): [image keypoints, state];
+        # the actor's and the embeddings' vision networks have separate weights
+        self.frame_encoder = self.episode_encoder = None
+        step = s
+        if config.uses_images:
+            self.frame_encoder = VisionEncoder(keypoints=config.keypoints)
+            self.episode_encoder = VisionEncoder(keypoints=config.keypoints)
+            step += self.frame_encoder.output_dim
+
         context_dim = 0
         self.demo_embedding = None
         if config.demo_embedding == "last_state":
-            context_dim += s
+            context_dim += step
         elif config.demo_embedding == "temporal_conv":
             self.demo_embedding = TemporalConvEmbedding(
-                s,
+                step,
                 u,
                 tuple(config.conv_channels),
                 config.conv_kernel,
@@ -77,9 +94,9 @@ class ContextualPolicy(PreTrainedPolicy):
             )
             context_dim += config.embedding_dim
         elif config.trial_embedding == "temporal_conv":
-            # [demo states, trial states, trial reward] per step, concatenated on features
+            # [demo step, trial step, trial reward] per step, concatenated on features
             self.trial_embedding = TemporalConvEmbedding(
-                2 * s + 1,
+                2 * step + 1,
                 u,
                 tuple(config.conv_channels),
                 config.conv_kernel,
@@ -90,14 +107,30 @@ class ContextualPolicy(PreTrainedPolicy):
         if config.use_trial_success:
             context_dim += 1
         self.context_dim = context_dim
-        self.actor = mlp(s + context_dim, config.hidden_dims, layer_norm=config.layer_norm)
+        self.actor = mlp(step + context_dim, config.hidden_dims, layer_norm=config.layer_norm)
         self.head = make_head(
             config.head,
-            output_width(config.hidden_dims, s + context_dim),
+            output_width(config.hidden_dims, step + context_dim),
             a,
             config.mdn_components,
         )
         self._context: Tensor | None = None
+
+    # -- what the networks see -------------------------------------------------------------
+    def _observe(self, state: Tensor) -> Tensor:
+        """The state dims the policy sees, normalised."""
+        return self.normalize_state(state[..., self.state_index])
+
+    def _steps(self, state: Tensor, images: Tensor | None, encoder) -> Tensor:
+        """Per-step features (..., F): image keypoints (if a vision policy) and the state."""
+        observed = self._observe(state)
+        if encoder is None:
+            return observed
+        lead = images.shape[:-3]
+        frames = images.reshape(-1, *images.shape[-3:])
+        frames = frames.float() / 255.0 if frames.dtype == torch.uint8 else frames.float()
+        keypoints = encoder(frames).reshape(*lead, -1)
+        return torch.cat([keypoints, observed], dim=-1)
 
     # -- context ---------------------------------------------------------------------------
     def embed_context(self, batch: dict[str, Tensor]) -> Tensor:
@@ -105,21 +138,24 @@ class ContextualPolicy(PreTrainedPolicy):
         cfg = self.config
         parts = []
         ref = batch[DEMO_STATE] if cfg.uses_demo else batch[STATE_KEY]
+        images = cfg.image_key
         if cfg.uses_demo:
-            demo = self.normalize_state(batch[DEMO_STATE])
+            demo = self._steps(batch[DEMO_STATE], batch.get(f"demo.{images}"), self.episode_encoder)
             if cfg.demo_embedding == "last_state":
                 parts.append(demo[:, -1])
             else:
                 parts.append(self.demo_embedding(demo))
         if cfg.uses_trial:
-            trial = self.normalize_state(batch[TRIAL_STATE])
             reward = batch[TRIAL_REWARD]
             if cfg.trial_embedding == "mean":
+                trial = self._observe(batch[TRIAL_STATE])
                 actions = self._head_action(batch[TRIAL_ACTION], batch[TRIAL_STATE])
                 mask = batch.get(TRIAL_MASK)
                 parts.append(self.trial_embedding(trial, actions, reward, mask))
             else:
-                demo = self.normalize_state(batch[DEMO_STATE])
+                trial = self._steps(
+                    batch[TRIAL_STATE], batch.get(f"trial.{images}"), self.episode_encoder
+                )
                 parts.append(self.trial_embedding(torch.cat([demo, trial, reward[..., None]], -1)))
         if cfg.use_trial_success:
             parts.append(batch[TRIAL_SUCCESS].reshape(-1, 1).to(ref.dtype))
@@ -142,26 +178,34 @@ class ContextualPolicy(PreTrainedPolicy):
             action[..., dims] += state[..., dims]
         return action
 
-    def _features(self, state: Tensor, context: Tensor) -> Tensor:
-        state = self.normalize_state(state)
-        if state.dim() == 3:
-            context = context[:, None].expand(-1, state.shape[1], -1)
-        return self.actor(torch.cat([state, context], dim=-1))
+    def _features(self, state: Tensor, context: Tensor, images: Tensor | None = None) -> Tensor:
+        step = self._steps(state, images, self.frame_encoder)
+        if step.dim() == 3:
+            context = context[:, None].expand(-1, step.shape[1], -1)
+        return self.actor(torch.cat([step, context], dim=-1))
 
     # -- training --------------------------------------------------------------------------
     def forward(self, batch: dict[str, Tensor]) -> tuple[Tensor, dict]:
         context = self.embed_context(batch)
-        features = self._features(batch[STATE_KEY], context)
+        features = self._features(batch[STATE_KEY], context, batch.get(self.config.image_key))
         target = self._head_action(batch[ACTION_KEY], batch[STATE_KEY])
         loss = self.head.loss(features, target).mean()
         return loss, {"loss": float(loss.detach())}
 
     # -- acting ----------------------------------------------------------------------------
     @torch.no_grad()
-    def act(self, state: Tensor, context: Tensor, sample: bool | None = None) -> Tensor:
-        """Actions (N, A) for states (N, S) under precomputed contexts (N, C)."""
+    def act(
+        self,
+        state: Tensor,
+        context: Tensor,
+        sample: bool | None = None,
+        images: Tensor | None = None,
+    ) -> Tensor:
+        """Actions (N, A) for states (N, S) (and, for vision policies, the camera views
+        (N, 3, 100, 100)) under precomputed contexts (N, C)."""
         sample = self.config.sample_actions if sample is None else sample
-        action = self._world_action(self.head.act(self._features(state, context), sample), state)
+        features = self._features(state, context, images)
+        action = self._world_action(self.head.act(features, sample), state)
         low = torch.as_tensor(self.config.action_low, dtype=action.dtype, device=action.device)
         high = torch.as_tensor(self.config.action_high, dtype=action.dtype, device=action.device)
         return torch.clamp(action, low, high)
@@ -183,7 +227,7 @@ class ContextualPolicy(PreTrainedPolicy):
                 context = self.embed_context(batch)
             else:
                 context = state.new_zeros(state.shape[0], 0)
-        return self.act(state, context)
+        return self.act(state, context, images=batch.get(self.config.image_key))
 
     @torch.no_grad()
     def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs) -> Tensor:
@@ -191,3 +235,10 @@ class ContextualPolicy(PreTrainedPolicy):
 
     def get_optim_params(self) -> dict:
         return self.parameters()
+
+
+def _select(stats: dict | None, dims: list[int]) -> dict | None:
+    """Mean/std stats of the dims a policy sees."""
+    if stats is None:
+        return None
+    return {k: np.asarray(stats[k]).reshape(-1)[dims] for k in ("mean", "std")}
