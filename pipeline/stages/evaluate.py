@@ -231,14 +231,14 @@ def evaluate(params: EvaluateParams, ctx) -> None:
             table,
             suite.group_name,
             ctx.output / "figure6.png",
-            title=f"{name}: meta-test success rate (95% CI over tasks x seeds)",
+            title=f"{name}: {params.split} success rate (95% CI over tasks x seeds)",
         )
     learning_curve_plot(
         curve,
         table,
         suite.metric,
         ctx.output / "figure4.png",
-        title=f"{name}: meta-test {suite.metric} after one demo (+ one trial)",
+        title=f"{name}: {params.split} {suite.metric} after one demo (+ one trial)",
     )
     if params.summary_recording:
         write_summary_recording(rollouts, ctx.output / SUMMARY_RECORDING)
