@@ -8,7 +8,8 @@ the normal runner in the same output dir, so the demonstrations are shared and e
 variant's checkpoints and rollouts are versioned datasets like the main pipeline's.
 
 Run:  uv run python benchmarks/gripper_val_sweep.py --components 10 20 --lrs 1e-3 3e-3
-      (one setting costs about one gripper pipeline: ~35 min at the default preset)
+      (the pipeline's own setting costs one meta_val evaluation; every other setting about
+      one gripper pipeline, ~45 min at the default preset on 2 cores)
 """
 
 from __future__ import annotations
@@ -41,7 +42,10 @@ def sweep_spec(spec: dict, settings: list[tuple[int, float]]) -> tuple[dict, lis
     evals = []
     for components, lr in settings:
         suffix = "__" + variant_name(components, lr)
-        renamed = {name: name + suffix for name in (*TRAIN_STAGES, EVAL_STAGE)}
+        # the pipeline's own setting reuses its stages: only the meta_val evaluation is new
+        own = all(_setting_of(stages[name]) in (None, (components, lr)) for name in TRAIN_STAGES)
+        copied = (EVAL_STAGE,) if own else (*TRAIN_STAGES, EVAL_STAGE)
+        renamed = {name: name + suffix for name in copied}
         for name, new in renamed.items():
             stage = copy.deepcopy(stages[name])
             stage["deps"] = {role: renamed.get(dep, dep) for role, dep in stage["deps"].items()}
@@ -60,6 +64,15 @@ def sweep_spec(spec: dict, settings: list[tuple[int, float]]) -> tuple[dict, lis
                     overrides[new] = copy.deepcopy(overrides[name])
         evals.append(renamed[EVAL_STAGE])
     return spec, evals
+
+
+def _setting_of(stage: dict) -> tuple[int, float] | None:
+    """(K, lr) of a training stage as declared (None for stages that do not train)."""
+    if stage["fn"] not in ("train_policy", "train_retrial"):
+        return None
+    params = stage.get("params", {})
+    components = params.get("policy_config", {}).get("mdn_components", 10)
+    return components, params.get("lr", 1e-3)
 
 
 def main() -> None:
