@@ -31,5 +31,15 @@ def snapshot_paths(policy_dir: Path) -> dict[int, Path]:
     return dict(sorted(found.items()))
 
 
+def resolve_device(name: str) -> str:
+    """``auto``: the GPU when one is present, else the CPU."""
+    if name == "auto":
+        import torch
+
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    return name
+
+
 def load_seeds(root: Path, expected: str, device: str | None = None) -> dict[int, object]:
+    device = resolve_device(device) if device else None
     return {seed: load_policy(path, expected, device) for seed, path in seed_paths(root).items()}

@@ -41,7 +41,7 @@ class TrialsParams:
     trials_per_task: int = 1  # L
     splits: list[str] = field(default_factory=lambda: ["meta_train"])
     batch_envs: int = 100
-    device: str = "cpu"
+    device: str = "auto"  # auto: the GPU when present
     seed: int = 0
 
 

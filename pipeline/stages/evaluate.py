@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from data_cards import render_card
-from pipeline.checkpoints import load_seeds, seed_paths, snapshot_paths
+from pipeline.checkpoints import load_seeds, resolve_device, seed_paths, snapshot_paths
 from pipeline.episode_bank import load_episode_bank
 from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import METHODS, PHASE_OF, PHASES, Demos, run_meta_test, summary
@@ -57,7 +57,7 @@ class EvaluateParams:
     n_tasks: int = 0  # 0: every task of the split
     curve_tasks: int = 50  # tasks per learning-curve point (the paper: 50)
     batch_envs: int = 200
-    device: str = "cpu"
+    device: str = "auto"  # auto: the GPU when present
     seed: int = 0
     summary_recording: bool = False  # also write summary.rrd: the outcome matrix in rerun
 
@@ -95,7 +95,7 @@ def learning_curve(suite, envs, inputs, demos: Demos, seeds, params, finals) -> 
         by_step: dict[int, list[float]] = {}
         for seed in seeds:
             for step, path in snapshot_paths(seed_paths(inputs[method])[seed]).items():
-                policies = {method: load_policy(path, method, params.device)}
+                policies = {method: load_policy(path, method, resolve_device(params.device))}
                 if method == "wtl":  # pi_II snapshots re-try after the final pi_I's trial
                     policies["wtl_trial"] = finals[seed]["wtl_trial"]
                 result = run_meta_test(

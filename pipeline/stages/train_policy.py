@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from pipeline.checkpoints import resolve_device
 from pipeline.episode_bank import EpisodeBank, load_episode_bank
 from pipeline.meta_batches import ImitationSampler, RetrialSampler
 from pipeline.registry import stage
@@ -39,12 +40,6 @@ class TrainParams:
     log_every: int = 50
     device: str = "auto"  # auto: cuda when present, else cpu
     policy_config: dict[str, Any] = field(default_factory=dict)  # e.g. {head: mdn}
-
-
-def resolve_device(name: str) -> str:
-    if name == "auto":
-        return "cuda" if torch.cuda.is_available() else "cpu"
-    return name
 
 
 def seed_dir(root: Path, seed: int) -> Path:
