@@ -26,7 +26,13 @@ from pipeline.config import load_config
 from pipeline.results import RESULTS_FILE
 from pipeline.runner import run
 
-TRAIN_STAGES = ("gripper_bc", "gripper_mil", "gripper_wtl_trial", "gripper_trials", "gripper_wtl")
+TRAIN_STAGES = (
+    "gripper_bc",
+    "gripper_mil",
+    "gripper_wtl_trial",
+    "gripper_trials",
+    "gripper_wtl",
+)
 EVAL_STAGE = "gripper_eval"
 
 

@@ -111,9 +111,11 @@ def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfi
         deps = body.get("deps") or {}
         if not isinstance(deps, dict):
             raise ConfigError(f"{key}.deps: expected a mapping of input role -> stage name")
-        if set(deps) != set(registered.inputs):
+        required, optional = set(registered.inputs), set(registered.optional_inputs)
+        if not required <= set(deps) <= required | optional:
+            also = f" (and optionally {sorted(optional)})" if optional else ""
             raise ConfigError(
-                f"{key}.deps: stage function {fn!r} takes inputs {sorted(registered.inputs)}, "
+                f"{key}.deps: stage function {fn!r} takes inputs {sorted(required)}{also}, "
                 f"got {sorted(deps)}"
             )
         for role, upstream in deps.items():

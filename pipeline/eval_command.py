@@ -27,7 +27,13 @@ from pipeline.rollout import make_vector_env
 from pipeline.suites import ENV_TYPES, get_suite
 from policies.factory import PolicyLoadError, checkpoint_type, load_policy
 
-METHOD_OF_TYPE = {"wtl_bc": "bc", "wtl_mil": "mil", "wtl_trial": "wtl_trial", "wtl_retrial": "wtl"}
+METHOD_OF_TYPE = {
+    "wtl_bc": "bc",
+    "wtl_mil": "mil",
+    "wtl_mil_maml": "mil_maml",
+    "wtl_trial": "wtl_trial",
+    "wtl_retrial": "wtl",
+}
 
 
 @dataclass

@@ -70,6 +70,7 @@ class ImitationSampler:
                 self.bank.lengths[cond],
                 rng,
                 _episode_images(self.bank, cond, self.config),
+                self.bank.actions[cond],
             )
         )
         batch["_cond_episode"], batch["_target_episode"] = cond, target

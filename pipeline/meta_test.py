@@ -23,11 +23,13 @@ from policies.contextual.configuration_contextual import IMAGE_SHAPE
 from policies.contextual.context import demo_context, to_tensors, trial_context
 from policies.contextual.modeling_contextual import ContextualPolicy
 
-METHODS = ("bc", "mil", "wtl_trial", "wtl", "expert")
+# the rollouts datasets' `method` values (append only: stored indices must keep their meaning)
+METHODS = ("bc", "mil", "wtl_trial", "wtl", "expert", "mil_maml")
 PHASES = ("single", "trial", "retrial")
 PHASE_OF = {
     "bc": "single",
     "mil": "single",
+    "mil_maml": "single",
     "expert": "single",
     "wtl_trial": "trial",
     "wtl": "retrial",
@@ -44,6 +46,7 @@ class Demos:
     lengths: np.ndarray
     source_episodes: np.ndarray  # episode index in the demos dataset (-1: recorded on the fly)
     images: np.ndarray | None = None  # (N, T, 3, 100, 100) camera views, for vision policies
+    actions: np.ndarray | None = None  # (N, T, A) the demos' actions (MAML adapts on them)
 
     def __len__(self) -> int:
         return len(self.task_ids)
@@ -56,6 +59,7 @@ class Demos:
             self.lengths[index],
             self.source_episodes[index],
             None if self.images is None else self.images[index],
+            None if self.actions is None else self.actions[index],
         )
 
 
@@ -122,7 +126,10 @@ def policy_act_fn(
     """The batch policy for episodes ``index``: context embedded once, then one call a step."""
     config, device = policy.config, next(policy.parameters()).device
     demo_images = None if demos.images is None else demos.images[index]
-    inputs = demo_context(config, demos.states[index], demos.lengths[index], None, demo_images)
+    demo_actions = None if demos.actions is None else demos.actions[index]
+    inputs = demo_context(
+        config, demos.states[index], demos.lengths[index], None, demo_images, demo_actions
+    )
     if trials is not None:
         inputs.update(
             trial_context(
@@ -165,7 +172,7 @@ def run_meta_test(
     on_batch: Callable[[int], None] | None = None,
 ) -> MetaTestResult:
     """Algorithm 2 on every task of ``demos`` for the methods in ``policies``
-    (keys among bc, mil, wtl_trial, wtl; wtl needs wtl_trial)."""
+    (keys among bc, mil, mil_maml, wtl_trial, wtl; wtl needs wtl_trial)."""
     if "wtl" in policies and "wtl_trial" not in policies:
         raise ValueError("the re-trial policy (wtl) needs the trial policy (wtl_trial)")
     tasks = [suite.task_from_facts(f) for f in demos.facts]
@@ -182,7 +189,7 @@ def run_meta_test(
     if include_expert:
         expert = suite.make_expert(seed)
         run("expert", lambda index: expert.batch_policy([tasks[i] for i in index]), final_seeds)
-    for method in ("bc", "mil"):
+    for method in ("bc", "mil", "mil_maml"):
         if method in policies:
             run(
                 method,
@@ -221,6 +228,7 @@ def record_demos(suite: Suite, envs, facts: list[dict], task_ids: np.ndarray, se
         padded["lengths"],
         np.full(len(tasks), -1),
         padded["images"],
+        padded["actions"],
     )
 
 

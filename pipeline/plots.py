@@ -9,13 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-LABELS = {
-    "bc": "BC",
-    "mil": "MIL",
-    "wtl_trial": "WTL trial (Phase I)",
-    "wtl": "WTL (Phase II)",
-    "expert": "expert",
-}
+from pipeline.results import LABELS  # noqa: E402
 
 
 def learning_curve_plot(curve: dict, final: dict, metric: str, path: Path, title: str) -> Path:
@@ -47,7 +41,7 @@ def group_bars_plot(table: dict, group_name: str, path: Path, title: str) -> Pat
     """Like the paper's Figure 6: grouped bars (overall, then per group), 95% error bars."""
     import numpy as np
 
-    methods = [m for m in ("bc", "mil", "wtl", "expert") if m in table]
+    methods = [m for m in ("bc", "mil", "mil_maml", "wtl", "expert") if m in table]
     groups = sorted(table[methods[0]].get(f"per_{group_name}", {}))
     columns = ["overall", *groups]
     width = 0.8 / len(methods)

@@ -26,6 +26,7 @@ class RegisteredStage:
     params_type: type
     output: OutputKind
     inputs: tuple[str, ...]  # the input roles stages.yaml must bind in ``deps``
+    optional_inputs: tuple[str, ...] = ()  # roles it may bind (e.g. an extra method to evaluate)
 
     @property
     def module(self) -> str:
@@ -38,7 +39,14 @@ class RegisteredStage:
 _REGISTRY: dict[str, RegisteredStage] = {}
 
 
-def stage(name: str, *, params: type, output: OutputKind, inputs: tuple[str, ...] = ()) -> Callable:
+def stage(
+    name: str,
+    *,
+    params: type,
+    output: OutputKind,
+    inputs: tuple[str, ...] = (),
+    optional_inputs: tuple[str, ...] = (),
+) -> Callable:
     """Register ``fn`` as the stage function called ``name`` in stages.yaml."""
     if not dataclasses.is_dataclass(params):
         raise TypeError(f"stage {name!r}: params must be a dataclass, got {params!r}")
@@ -46,7 +54,9 @@ def stage(name: str, *, params: type, output: OutputKind, inputs: tuple[str, ...
     def register(fn: Callable[..., None]) -> Callable[..., None]:
         if name in _REGISTRY and _REGISTRY[name].fn is not fn:
             raise ValueError(f"stage function {name!r} registered twice")
-        _REGISTRY[name] = RegisteredStage(name, fn, params, output, tuple(inputs))
+        _REGISTRY[name] = RegisteredStage(
+            name, fn, params, output, tuple(inputs), tuple(optional_inputs)
+        )
         return fn
 
     return register

@@ -14,14 +14,21 @@ from policies.contextual.configuration_contextual import (
 )
 from policies.contextual.modeling_contextual import ContextualPolicy
 from policies.mil.modeling_mil import MILPolicy
+from policies.mil_maml.modeling_mil_maml import MAMLMILPolicy
 from policies.wtl_retrial.modeling_wtl_retrial import WTLRetrialPolicy
 from policies.wtl_trial.modeling_wtl_trial import WTLTrialPolicy
 
 POLICY_CLASSES: dict[str, type[ContextualPolicy]] = {
-    cls.name: cls for cls in (BCPolicy, MILPolicy, WTLTrialPolicy, WTLRetrialPolicy)
+    cls.name: cls for cls in (BCPolicy, MILPolicy, MAMLMILPolicy, WTLTrialPolicy, WTLRetrialPolicy)
 }
 # short names used in stages.yaml and results
-METHOD_TYPES = {"bc": "wtl_bc", "mil": "wtl_mil", "wtl_trial": "wtl_trial", "wtl": "wtl_retrial"}
+METHOD_TYPES = {
+    "bc": "wtl_bc",
+    "mil": "wtl_mil",
+    "mil_maml": "wtl_mil_maml",
+    "wtl_trial": "wtl_trial",
+    "wtl": "wtl_retrial",
+}
 
 
 class PolicyLoadError(ValueError):

@@ -70,6 +70,7 @@ def collect_trials(params: TrialsParams, ctx) -> None:
         demos.lengths[cond],
         cond,
         None if demos.images is None else demos.images[cond],
+        demos.actions[cond],
     )
     envs = make_vector_env(
         suite.env_id, min(params.batch_envs, len(jobs)), **image_observations(vision)

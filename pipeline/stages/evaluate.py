@@ -27,6 +27,13 @@ from pipeline.viz import DatasetView, outcome_matrix, write_summary_recording
 from policies.factory import load_policy
 
 POLICY_METHODS = ("bc", "mil", "wtl_trial", "wtl")
+OPTIONAL_METHODS = ("mil_maml",)  # evaluated beside the others when bound in deps
+
+
+def policy_methods(inputs: dict) -> list[str]:
+    return [m for m in (*POLICY_METHODS, *OPTIONAL_METHODS) if m in inputs]
+
+
 SUMMARY_RECORDING = "summary.rrd"
 
 ROLLOUT_FEATURES = {
@@ -75,11 +82,12 @@ def meta_test_demos(bank, split: str, n_tasks: int) -> Demos:
         bank.lengths[first],
         first,
         None if bank.images is None else bank.images[first],
+        bank.actions[first],
     )
 
 
 def _common_seeds(inputs: dict) -> list[int]:
-    per_method = {m: set(seed_paths(inputs[m])) for m in POLICY_METHODS}
+    per_method = {m: set(seed_paths(inputs[m])) for m in policy_methods(inputs)}
     seeds = set.intersection(*per_method.values())
     if not seeds or any(s != seeds for s in per_method.values()):
         raise ValueError(f"evaluate: the checkpoints' training seeds differ: {per_method}")
@@ -91,7 +99,7 @@ def learning_curve(suite, envs, inputs, demos: Demos, seeds, params, finals) -> 
     subset = np.arange(min(params.curve_tasks, len(demos)))
     small = demos.subset(subset)
     curve: dict[str, dict] = {}
-    for method in POLICY_METHODS:
+    for method in policy_methods(inputs):
         by_step: dict[int, list[float]] = {}
         for seed in seeds:
             for step, path in snapshot_paths(seed_paths(inputs[method])[seed]).items():
@@ -119,11 +127,13 @@ def _metric(suite, result, method) -> list[float]:
     params=EvaluateParams,
     output="dataset",
     inputs=("demos", "bc", "mil", "wtl_trial", "wtl"),
+    optional_inputs=OPTIONAL_METHODS,
 )
 def evaluate(params: EvaluateParams, ctx) -> None:
     seeds = _common_seeds(ctx.inputs)
     finals = {s: {} for s in seeds}
-    for method in POLICY_METHODS:
+    methods = policy_methods(ctx.inputs)
+    for method in methods:
         for seed, policy in load_seeds(ctx.inputs[method], method, params.device).items():
             finals[seed][method] = policy
     vision = any(p.config.uses_images for f in finals.values() for p in f.values())
@@ -133,7 +143,7 @@ def evaluate(params: EvaluateParams, ctx) -> None:
     envs = make_vector_env(
         suite.env_id, min(params.batch_envs, len(demos)), **image_observations(vision)
     )
-    bar = ctx.progress(len(demos) * (1 + 4 * len(seeds)), "meta-test", unit="ep")
+    bar = ctx.progress(len(demos) * (1 + len(methods) * len(seeds)), "meta-test", unit="ep")
     results = {}
     for i, seed in enumerate(seeds):
         results[seed] = run_meta_test(
@@ -159,7 +169,7 @@ def evaluate(params: EvaluateParams, ctx) -> None:
     for record in records.values():
         record.description = descriptions[record.task_id]
     runs = [(-1, "expert", results[seeds[0]])] + [
-        (seed, method, results[seed]) for seed in seeds for method in POLICY_METHODS
+        (seed, method, results[seed]) for seed in seeds for method in methods
     ]
     trial_index: dict[tuple[int, int], int] = {}
     for seed, method, result in runs:
@@ -192,7 +202,7 @@ def evaluate(params: EvaluateParams, ctx) -> None:
     n_tasks = len(demos)
     groups = np.array([suite.group_of(f) for f in demos.facts])
     table = {}
-    for method in (*POLICY_METHODS, "expert"):
+    for method in (*methods, "expert"):
         method_seeds = [seeds[0]] if method == "expert" else seeds
         values = np.concatenate([_metric(suite, results[s], method) for s in method_seeds])
         per_seed = {

@@ -29,7 +29,7 @@ from policies.factory import make_policy
 
 @dataclass
 class TrainParams:
-    policy: str = "mil"  # bc | mil | wtl_trial (train_policy); wtl (train_retrial)
+    policy: str = "mil"  # bc | mil | mil_maml | wtl_trial (train_policy); wtl (train_retrial)
     steps: int = 2000
     batch_tasks: int = 100
     lr: float = 1e-3
@@ -154,10 +154,15 @@ def train(
     (Path(ctx.output) / "training.json").write_text(json.dumps(summary, indent=2) + "\n")
 
 
+IMITATION_POLICIES = ("bc", "mil", "mil_maml", "wtl_trial")  # trained on demos alone
+
+
 @stage("train_policy", params=TrainParams, output="checkpoint", inputs=("demos",))
 def train_policy(params: TrainParams, ctx) -> None:
-    if params.policy not in ("bc", "mil", "wtl_trial"):
-        raise ValueError(f"train_policy.policy: {params.policy!r} not one of bc, mil, wtl_trial")
+    if params.policy not in IMITATION_POLICIES:
+        raise ValueError(
+            f"train_policy.policy: {params.policy!r} not one of {', '.join(IMITATION_POLICIES)}"
+        )
     images = bool(params.policy_config.get("image_key"))
     bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=images)
     train(

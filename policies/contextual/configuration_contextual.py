@@ -8,7 +8,8 @@ Args most users change:
     hidden_dims: actor MLP widths (paper: 2 x 100).
     head: ``mse`` (deterministic), ``gaussian`` (one learned diagonal Gaussian) or ``mdn``.
     mdn_components: K for the MDN head (paper sweeps 10 and 20).
-    demo_embedding: ``none``, ``last_state`` (reacher) or ``temporal_conv`` (gripper).
+    demo_embedding: ``none``, ``last_state`` (reacher), ``temporal_conv`` (gripper) or
+        ``gradient`` (MAML: the demo conditions by an inner gradient step, wtl_mil_maml).
     trial_embedding: ``none``, ``mean`` (reacher) or ``temporal_conv`` (gripper).
     sample_actions: sample from the head when acting (the trial policy explores this way).
     optimizer_lr: Adam learning rate (paper: 1e-3 state-space).
@@ -37,7 +38,7 @@ from lerobot.configs import FeatureType, NormalizationMode, PreTrainedConfig
 from lerobot.configs.types import PolicyFeature
 from lerobot.optim import AdamConfig
 
-DEMO_EMBEDDINGS = ("none", "last_state", "temporal_conv")
+DEMO_EMBEDDINGS = ("none", "last_state", "temporal_conv", "gradient")
 TRIAL_EMBEDDINGS = ("none", "mean", "temporal_conv")
 HEADS = ("mse", "gaussian", "mdn")
 STATE_KEY = "observation.state"

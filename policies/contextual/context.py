@@ -14,6 +14,7 @@ from torch import Tensor
 from policies.blocks.subsample import subsample_batch
 from policies.contextual.configuration_contextual import ContextualPolicyConfig
 from policies.contextual.modeling_contextual import (
+    DEMO_ACTION,
     DEMO_STATE,
     TRIAL_ACTION,
     TRIAL_MASK,
@@ -34,8 +35,10 @@ def demo_context(
     lengths: np.ndarray,
     rng: np.random.Generator | None = None,
     images: np.ndarray | None = None,
+    actions: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
-    """``images``: the demos' camera views (E, T, 3, 100, 100), for vision policies."""
+    """``images``: the demos' camera views (E, T, 3, 100, 100), for vision policies;
+    ``actions``: their actions, for the MAML policy (its inner step imitates the demo)."""
     if config.demo_embedding == "none":
         return {}
     if config.demo_embedding == "last_state":
@@ -43,6 +46,10 @@ def demo_context(
     else:
         index = subsample_batch(lengths, config.subsample_length, rng)
     out = {DEMO_STATE: _gather(states, index)}
+    if config.demo_embedding == "gradient":
+        if actions is None:
+            raise ValueError("the MAML policy adapts on the demo's actions: pass them")
+        out[DEMO_ACTION] = _gather(actions, index)
     if config.uses_images:
         out[f"demo.{config.image_key}"] = _gather(_required(images, "demo"), index)
     return out

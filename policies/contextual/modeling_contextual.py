@@ -38,6 +38,7 @@ from policies.contextual.configuration_contextual import (
 )
 
 DEMO_STATE = "demo.observation.state"
+DEMO_ACTION = "demo.action"  # (B, Td, A) the demo's actions (MAML's inner step imitates them)
 TRIAL_STATE = "trial.observation.state"
 TRIAL_ACTION = "trial.action"
 TRIAL_REWARD = "trial.reward"
@@ -53,16 +54,13 @@ class ContextualPolicy(PreTrainedPolicy):
 
     def __init__(self, config: ContextualPolicyConfig, dataset_stats: dict | None = None, **_):
         super().__init__(config)
-        config.validate_features()
-        self.config = config
-        stats = dataset_stats or {}
-        seen = config.state_dims or list(range(config.state_dim))
-        self.register_buffer("state_index", torch.tensor(seen, dtype=torch.long), persistent=False)
-        s, a = len(seen), config.action_dim
-        self.normalize_state = Normalizer(s, _select(stats.get(STATE_KEY), seen))
-        action_stats = RELATIVE_ACTION_STATS if config.relative_action_dims else ACTION_KEY
-        self.normalize_action = Normalizer(a, stats.get(action_stats))
+        s, a = self._init_inputs(config, dataset_stats or {})
         u = config.subsample_length
+        if config.demo_embedding == "gradient":
+            raise ValueError(
+                f"{type(self).__name__}: demo_embedding 'gradient' is the MAML policy's "
+                "(wtl_mil_maml)"
+            )
 
         # per step of an episode (and of the current observation): [image keypoints, state];
         # the actor's and the embeddings' vision networks have separate weights
@@ -114,7 +112,24 @@ class ContextualPolicy(PreTrainedPolicy):
             a,
             config.mdn_components,
         )
-        self._context: Tensor | None = None
+
+    def _init_inputs(self, config: ContextualPolicyConfig, stats: dict) -> tuple[int, int]:
+        """Config checks and the normalisers; returns (state dims seen, action dims)."""
+        config.validate_features()
+        self.config = config
+        seen = config.state_dims or list(range(config.state_dim))
+        self.register_buffer("state_index", torch.tensor(seen, dtype=torch.long), persistent=False)
+        self.normalize_state = Normalizer(len(seen), _select(stats.get(STATE_KEY), seen))
+        action_stats = RELATIVE_ACTION_STATS if config.relative_action_dims else ACTION_KEY
+        self.normalize_action = Normalizer(config.action_dim, stats.get(action_stats))
+        self._context = None
+        return len(seen), config.action_dim
+
+    def _clamp(self, action: Tensor) -> Tensor:
+        """Into the env's action box."""
+        low = torch.as_tensor(self.config.action_low, dtype=action.dtype, device=action.device)
+        high = torch.as_tensor(self.config.action_high, dtype=action.dtype, device=action.device)
+        return torch.clamp(action, low, high)
 
     # -- what the networks see -------------------------------------------------------------
     def _observe(self, state: Tensor) -> Tensor:
@@ -205,10 +220,7 @@ class ContextualPolicy(PreTrainedPolicy):
         (N, 3, 100, 100)) under precomputed contexts (N, C)."""
         sample = self.config.sample_actions if sample is None else sample
         features = self._features(state, context, images)
-        action = self._world_action(self.head.act(features, sample), state)
-        low = torch.as_tensor(self.config.action_low, dtype=action.dtype, device=action.device)
-        high = torch.as_tensor(self.config.action_high, dtype=action.dtype, device=action.device)
-        return torch.clamp(action, low, high)
+        return self._clamp(self._world_action(self.head.act(features, sample), state))
 
     def set_context(self, batch: dict[str, Tensor]) -> None:
         """Condition on an episode's demo (and trial) for the following ``select_action`` calls."""
