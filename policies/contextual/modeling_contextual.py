@@ -219,8 +219,12 @@ class ContextualPolicy(PreTrainedPolicy):
         """Actions (N, A) for states (N, S) (and, for vision policies, the camera views
         (N, 3, 100, 100)) under precomputed contexts (N, C)."""
         sample = self.config.sample_actions if sample is None else sample
-        features = self._features(state, context, images)
-        return self._clamp(self._world_action(self.head.act(features, sample), state))
+        head_action = self._head_act(state, context, sample, images)
+        return self._clamp(self._world_action(head_action, state))
+
+    def _head_act(self, state: Tensor, context: Tensor, sample: bool, images: Tensor | None):
+        """The head's action (normalised; offsets for relative dims) for ``act``."""
+        return self.head.act(self._features(state, context, images), sample)
 
     def set_context(self, batch: dict[str, Tensor]) -> None:
         """Condition on an episode's demo (and trial) for the following ``select_action`` calls."""

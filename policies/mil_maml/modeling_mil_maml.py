@@ -123,21 +123,12 @@ class MAMLMILPolicy(ContextualPolicy):
         loss = vmap(task_loss)(context, states, actions).mean()
         return loss, {"loss": float(loss.detach())}
 
-    @torch.no_grad()
-    def act(
-        self,
-        state: Tensor,
-        context: Tensor,
-        sample: bool | None = None,
-        images: Tensor | None = None,
-    ) -> Tensor:
-        """Actions (N, A) for states (N, S) under each row's adapted weights (N, P)."""
-        sample = self.config.sample_actions if sample is None else sample
+    def _head_act(self, state: Tensor, context: Tensor, sample: bool, images: Tensor | None):
+        """Each row's action under its own adapted weights (context rows: (N, P))."""
         observed = self._observe(state)
 
         def one(row, s):
             weights = self._unflatten(row)
             return functional_call(self.network, weights, (s[None],), {"sample": sample})[0]
 
-        head_action = vmap(one, randomness="different")(context, observed)
-        return self._clamp(self._world_action(head_action, state))
+        return vmap(one, randomness="different")(context, observed)
