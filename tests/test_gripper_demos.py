@@ -31,7 +31,9 @@ def test_paper_protocol_and_task_table(gripper_demos):
     params = config.stages["gripper_demos"].params
     n_sets = params["train_sets"] + params["val_sets"] + params["test_sets"]
     header, tasks = read_tasks(root)
-    assert header["env_id"] == "wtl/Gripper-v0" and len(tasks) == 8 * n_sets
+    extra = 8 * params["train_sets"] * params["extra_train_tasks"]  # meta-train only
+    assert header["env_id"] == "wtl/Gripper-v0" and len(tasks) == 8 * n_sets + extra
+    assert sum(t.split == "meta_train" for t in tasks) == 8 * params["train_sets"] + extra
     assert {t.split for t in tasks} == {"meta_train", "meta_val", "meta_test"}
     assert {(t.facts["family"], t.facts["task_type"]) for t in tasks} == {
         (f, k) for f in FAMILIES for k in (1, 2)
