@@ -136,6 +136,7 @@ stages:
     params:
       <<: *gripper_train
       policy: wtl
+      lr: 0.003   # chosen on the meta_val tasks: WTL 0.642 vs 0.533 at 1e-3 (docs/gripper_results.md)
       policy_config:
         <<: *gripper_policy
         demo_embedding: temporal_conv
