@@ -90,6 +90,7 @@ def train(
     device = resolve_device(params.device)
     bar = ctx.progress(params.steps * len(params.seeds), f"{params.policy} train", unit="step")
     summary = {"policy": params.policy, "device": device, "seeds": {}}
+    bounds = action_bounds(bank.header["env_id"])  # the same for every seed: read the env once
     for seed in params.seeds:
         torch.manual_seed(seed)
         rng = np.random.default_rng(seed)
@@ -100,7 +101,7 @@ def train(
             stats,
             device=device,
             optimizer_lr=params.lr,
-            **{**action_bounds(bank.header["env_id"]), **params.policy_config},
+            **{**bounds, **params.policy_config},
         )
         sampler = make_sampler(policy.config, seed)
         optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
