@@ -43,6 +43,7 @@ stages:
     deps: {demos: reacher_demos, trial_policy: reacher_wtl_trial}
     params:
       trials_per_task: 2    # the paper uses 1; 2 halves pi_II's over-fitting to its trials here
+      conditioning_demo: any  # the reacher's demos are exchangeable: both pairings per task
       seed: 0
 
   reacher_wtl:

@@ -9,14 +9,17 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
 OutputKind = Literal["dataset", "checkpoint", "results"]
 
-# Modules that define stages. Importing them fills the registry.
-STAGE_MODULES = ("pipeline.stages",)
+# Packages whose modules define stages. Importing every module in them fills the registry;
+# they are found on disk, not imported by name, so a new stage module changes no other
+# stage's code version (pipeline.code_version follows import statements).
+STAGE_PACKAGES = ("pipeline.stages",)
 
 
 @dataclass(frozen=True)
@@ -63,8 +66,10 @@ def stage(
 
 
 def registered_stages() -> dict[str, RegisteredStage]:
-    for module in STAGE_MODULES:
-        importlib.import_module(module)
+    for package_name in STAGE_PACKAGES:
+        package = importlib.import_module(package_name)
+        for module in pkgutil.iter_modules(package.__path__, f"{package_name}."):
+            importlib.import_module(module.name)
     return dict(_REGISTRY)
 
 

@@ -7,6 +7,7 @@ import numpy as np
 from env.gripper.outcomes import OUTCOMES
 from pipeline.cli import main
 from pipeline.episode_bank import load_episode_bank
+from pipeline.meta_batches import RetrialSampler
 from policies.factory import load_policy
 
 GRIPPER_STAGES = (
@@ -97,6 +98,13 @@ def test_gripper_trials_carry_outcomes_and_their_conditioning_demo(smoke_pipelin
     cond = trials.columns["cond_episode_index"]
     np.testing.assert_array_equal(demos.columns["task_id"][cond], trials.columns["task_id"])
     assert set(np.unique(trials.columns["outcome"])) <= set(range(len(OUTCOMES)))
+    # conditioned on the task's first demo (its original layout), as meta-test is, so pi_II's
+    # target demos are swapped-layout ones like the re-trial's scene
+    first = {t.task_id: t.episodes[0] for t in demos.tasks}
+    assert [first[int(t)] for t in trials.columns["task_id"]] == cond.tolist()
+    retrial = RetrialSampler(demos, trials, load_policy(paths["gripper_wtl"] / "seed_0").config, 0)
+    batch = retrial.sample(32, np.random.default_rng(0))
+    assert all(t not in first.values() for t in batch["_target_episode"].tolist())
 
 
 def _test_tasks(paths):

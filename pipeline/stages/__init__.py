@@ -1,9 +1,1 @@
-"""Stage functions. Importing this package registers them (see pipeline.registry)."""
-
-from pipeline.stages import (  # noqa: F401
-    collect_trials,
-    evaluate,
-    gripper_demos,
-    reacher_demos,
-    train_policy,
-)
+"""Stage functions, one module each; pipeline.registry imports every module here."""

@@ -35,10 +35,16 @@ TRIAL_DOCS = {
     "episode_return": "the whole episode's return (sum of next.reward)",
 }
 
+CONDITIONING_DEMOS = ("first", "any")
+
 
 @dataclass
 class TrialsParams:
     trials_per_task: int = 1  # L
+    # which demo conditions a trial: "first", the one meta-test conditions on (the gripper's
+    # only demo in the task's original layout, so trial and pi_II's target demo both see the
+    # swapped scene, as trial and re-trial do at test time); "any" of the task's demos
+    conditioning_demo: str = "first"
     splits: list[str] = field(default_factory=lambda: ["meta_train"])
     batch_envs: int = 100
     device: str = "auto"  # auto: the GPU when present
@@ -55,9 +61,15 @@ def collect_trials(params: TrialsParams, ctx) -> None:
     tasks = [t for t in demos.tasks if t.split in params.splits]
     if not tasks:
         raise ValueError(f"collect_trials.splits: no tasks in {params.splits}")
-    # conditioning demos: per (policy seed, task, trial), one of the task's demos at random
+    if params.conditioning_demo not in CONDITIONING_DEMOS:
+        raise ValueError(
+            f"collect_trials.conditioning_demo: {params.conditioning_demo!r} not in "
+            f"{CONDITIONING_DEMOS}"
+        )
+    first = params.conditioning_demo == "first"
+    # conditioning demos: per (policy seed, task, trial), the first or one at random
     jobs = [
-        (s, t, trial, int(rng.choice(t.episodes)))
+        (s, t, trial, int(t.episodes[0] if first else rng.choice(t.episodes)))
         for s in policies
         for t in tasks
         for trial in range(params.trials_per_task)
