@@ -7,6 +7,10 @@
         params: {<param>: <value>, ...}             # optional, defaults from the function
     presets:
       <preset name>: {<stage name>: {<param>: <value>}}
+      # a preset may also rebind a stage's inputs, or unbind an optional one with null:
+      #   {<stage name>: {deps: {<input role>: <stage name> | null}}}
+    default_targets: [<stage name>, ...]            # optional: what a bare `wtl run` runs
+                                                    # (with their upstream); default all
 
 The base params are the ``default`` preset. Every error names the file and the key path, and
 nothing is run or written unless the whole file is valid.
@@ -49,6 +53,7 @@ class PipelineConfig:
     preset: str
     stages: dict[str, StageSpec]  # in dependency order
     presets: tuple[str, ...]
+    default_targets: tuple[str, ...] = ()  # what a bare `wtl run` runs; () = every stage
 
     def upstream_closure(self, names: list[str]) -> list[str]:
         """``names`` and everything they depend on, in dependency order."""
@@ -81,7 +86,7 @@ def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfi
         raise ConfigError(f"{where}: not valid YAML: {err}") from None
     if not isinstance(raw, dict):
         raise ConfigError(f"{where}: expected a mapping with 'stages' (and 'presets')")
-    unknown = set(raw) - {"stages", "presets"}
+    unknown = set(raw) - {"stages", "presets", "default_targets"}
     if unknown:
         raise ConfigError(f"{where}: unknown top-level key(s) {sorted(unknown)}")
     raw_stages = raw.get("stages")
@@ -139,23 +144,59 @@ def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfi
                 raise ConfigError(f"{key}.{stage_name}: no stage named {stage_name!r}")
             if not isinstance(values, dict):
                 raise ConfigError(f"{key}.{stage_name}: expected a mapping of params")
-            _check_params(declared[stage_name][0], values, f"{key}.{stage_name}")
+            params = {k: v for k, v in values.items() if k != "deps"}
+            _check_params(declared[stage_name][0], params, f"{key}.{stage_name}")
+            _preset_deps(declared[stage_name], values.get("deps"), raw_stages, key, stage_name)
     if preset not in presets:
         raise ConfigError(f"{where}: unknown preset {preset!r}; declared: {sorted(presets)}")
 
-    order = _topological_order({name: d[1] for name, d in declared.items()}, where)
     overrides = presets[preset] or {}
+    for name, values in overrides.items():
+        registered, deps, params, description = declared[name]
+        rebound = {**deps, **(values.get("deps") or {})}
+        deps = {role: upstream for role, upstream in rebound.items() if upstream is not None}
+        declared[name] = (registered, deps, params, description)
+    order = _topological_order({name: d[1] for name, d in declared.items()}, where)
     stages = {}
     for name in order:
         registered, deps, params, description = declared[name]
-        resolved = {**_defaults(registered), **params, **(overrides.get(name) or {})}
+        preset_params = {k: v for k, v in (overrides.get(name) or {}).items() if k != "deps"}
+        resolved = {**_defaults(registered), **params, **preset_params}
         missing = [p for p, v in resolved.items() if v is dataclasses.MISSING]
         if missing:
             raise ConfigError(f"{where}: stages.{name}.params: missing required {missing}")
         stages[name] = StageSpec(
             name, registered.name, deps, resolved, registered.output, description
         )
-    return PipelineConfig(path, preset, stages, tuple(presets))
+    targets = _default_targets(raw, stages, where)
+    return PipelineConfig(path, preset, stages, tuple(presets), targets)
+
+
+def _default_targets(raw: dict, stages: dict, where: str) -> tuple[str, ...]:
+    targets = raw.get("default_targets") or []
+    if not isinstance(targets, list) or not all(isinstance(t, str) for t in targets):
+        raise ConfigError(f"{where}: default_targets: expected a list of stage names")
+    unknown = [t for t in targets if t not in stages]
+    if unknown:
+        raise ConfigError(f"{where}: default_targets: no stage named {', '.join(unknown)}")
+    return tuple(targets)
+
+
+def _preset_deps(declared: tuple, deps: Any, raw_stages: dict, key: str, name: str) -> None:
+    """A preset's ``deps``: each role rebound to a declared stage, or an optional one to null."""
+    if deps is None:
+        return
+    key = f"{key}.{name}.deps"
+    if not isinstance(deps, dict):
+        raise ConfigError(f"{key}: expected a mapping of input role -> stage name or null")
+    registered = declared[0]
+    for role, upstream in deps.items():
+        if role not in (*registered.inputs, *registered.optional_inputs):
+            raise ConfigError(f"{key}.{role}: {registered.name!r} has no input {role!r}")
+        if upstream is None and role in registered.inputs:
+            raise ConfigError(f"{key}.{role}: a required input cannot be unbound")
+        if upstream is not None and upstream not in raw_stages:
+            raise ConfigError(f"{key}.{role}: no stage named {upstream!r}")
 
 
 def _defaults(registered: RegisteredStage) -> dict[str, Any]:

@@ -12,6 +12,7 @@ import importlib
 import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache
 from typing import Literal
 
 OutputKind = Literal["dataset", "checkpoint", "results"]
@@ -66,11 +67,17 @@ def stage(
 
 
 def registered_stages() -> dict[str, RegisteredStage]:
+    _import_stage_modules()
+    return dict(_REGISTRY)
+
+
+@cache
+def _import_stage_modules() -> None:
+    """Once per process: a stage module added while a pipeline runs is not picked up."""
     for package_name in STAGE_PACKAGES:
         package = importlib.import_module(package_name)
         for module in pkgutil.iter_modules(package.__path__, f"{package_name}."):
             importlib.import_module(module.name)
-    return dict(_REGISTRY)
 
 
 def get_stage(name: str) -> RegisteredStage:

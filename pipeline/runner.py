@@ -147,11 +147,13 @@ def run(
     quiet: bool = False,
     log=_print,
 ) -> dict[str, Path]:
-    """Run ``targets`` (default: all) and whatever they need that is out of date.
+    """Run ``targets`` (default: the config's ``default_targets``, else all) and whatever
+    they need that is out of date.
 
     Returns the output path of every stage in the closure.
     """
     out = Path(out)
+    targets = targets or list(config.default_targets) or None
     unknown = [t for t in targets or [] if t not in config.stages]
     if unknown:
         raise ConfigError(

@@ -173,6 +173,39 @@ def test_code_change_makes_stage_stale(tmp_path, monkeypatch):
     assert line.state == "stale" and line.reasons == ("code changed",)
 
 
+def test_default_targets_are_what_a_bare_run_runs(tmp_path):
+    config = load_config(write(tmp_path, PIPELINE + "default_targets: [double]\n"))
+    out = tmp_path / "out"
+    assert quiet_run(config, out) == ["[run] source", "[run] double"]
+    assert quiet_run(config, out, ["other"]) == ["[run] other"]
+
+
+OPTIONAL = """
+stages:
+  source: {fn: toy_source, params: {n: 3}}
+  extra: {fn: toy_source, params: {n: 2, scale: 10.0}}
+  total: {fn: toy_sum, deps: {source: source, extra: extra}}
+presets:
+  without_extra:
+    total: {deps: {extra: null}}
+  extra_as_source:
+    total: {deps: {source: extra}}
+"""
+
+
+def test_a_preset_unbinds_an_optional_input_or_rebinds_one(tmp_path):
+    path, out = write(tmp_path, OPTIONAL), tmp_path / "out"
+
+    def total(preset: str) -> float:
+        config = load_config(path, preset)
+        paths = run(config, out, ["total"], quiet=True, log=lambda *_: None)
+        return float((paths["total"] / "values.txt").read_text()), set(paths)
+
+    assert total("default") == (3.0 + 10.0, {"source", "extra", "total"})
+    assert total("without_extra") == (3.0, {"source", "total"})  # extra is not even run
+    assert total("extra_as_source") == (10.0 + 10.0, {"extra", "total"})
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
@@ -209,6 +242,20 @@ def test_code_change_makes_stage_stale(tmp_path, monkeypatch):
         ("stages:\n  a:\n    fn: toy_double\n", "stages.a.deps: stage function 'toy_double' takes"),
         ("stages:\n  a:\n    fn: toy_source\n    colour: red\n", "stages.a: unknown key"),
         ("stages: [1, 2]\n", "'stages' must be a non-empty mapping"),
+        (
+            "stages:\n  a:\n    fn: toy_source\ndefault_targets: [a, ghost]\n",
+            "default_targets: no stage named ghost",
+        ),
+        (
+            "stages:\n  a:\n    fn: toy_source\n  b:\n    fn: toy_sum\n    deps: {source: a}\n"
+            "presets:\n  p:\n    b: {deps: {source: null}}\n",
+            "presets.p.b.deps.source: a required input cannot be unbound",
+        ),
+        (
+            "stages:\n  a:\n    fn: toy_source\n  b:\n    fn: toy_sum\n    deps: {source: a}\n"
+            "presets:\n  p:\n    b: {deps: {colour: a}}\n",
+            "presets.p.b.deps.colour: 'toy_sum' has no input 'colour'",
+        ),
         ("stages:\n  a: {fn: toy_source\n", "not valid YAML"),
     ],
 )

@@ -37,3 +37,17 @@ class DoubleParams:
 def toy_double(params: DoubleParams, ctx) -> None:
     values = Path(ctx.inputs["source"], "values.txt").read_text().split()
     (ctx.output / "values.txt").write_text("\n".join(str(float(v) * params.factor) for v in values))
+
+
+@stage(
+    "toy_sum",
+    params=DoubleParams,
+    output="checkpoint",
+    inputs=("source",),
+    optional_inputs=("extra",),
+)
+def toy_sum(params: DoubleParams, ctx) -> None:
+    total = sum(float(v) for v in Path(ctx.inputs["source"], "values.txt").read_text().split())
+    if "extra" in ctx.inputs:
+        total += sum(float(v) for v in Path(ctx.inputs["extra"], "values.txt").read_text().split())
+    (ctx.output / "values.txt").write_text(str(total))
