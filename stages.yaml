@@ -1,7 +1,10 @@
 # The Watch-Try-Learn pipeline as data. `wtl stages` lists it, `wtl run` runs what is out of
 # date, `wtl status` says why. Params here are the default preset (the CPU main job on 2
 # cores: the reacher under 10 minutes, the gripper state-space pipeline under 60); the presets
-# below override them.
+# below override them. A bare `wtl run` runs the default targets (and what they need); the
+# BC + SAC comparison, an hour more on a CPU, runs with `wtl run gripper_bc_sac`.
+default_targets: [reacher_eval, gripper_eval]
+
 stages:
   reacher_demos:
     fn: reacher_demos
@@ -30,6 +33,12 @@ stages:
     description: meta-imitation, conditioned on one demo (the demo's last state)
     deps: {demos: reacher_demos}
     params: {<<: *train, policy: mil}
+
+  reacher_mil_maml:
+    fn: train_policy
+    description: gradient-based meta-imitation (MAML MIL), one inner BC step on the demo
+    deps: {demos: reacher_demos}
+    params: {<<: *train, policy: mil_maml}
 
   reacher_wtl_trial:
     fn: train_policy
@@ -62,6 +71,7 @@ stages:
       demos: reacher_demos
       bc: reacher_bc
       mil: reacher_mil
+      mil_maml: reacher_mil_maml
       wtl_trial: reacher_wtl_trial
       wtl: reacher_wtl
     params:
@@ -112,6 +122,19 @@ stages:
       policy: mil
       policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv}
 
+  gripper_mil_maml:
+    fn: train_policy
+    description: MAML MIL on the gripper suite, one inner BC step on the demo (MSE loss)
+    deps: {demos: gripper_demos}
+    # the MIL paper's loss (squared error) and a 2 x 100 actor: second-order MAML steps on 2
+    # cores are ~10x the contextual policies' cost, so a smaller net and budget
+    params:
+      <<: *gripper_train
+      policy: mil_maml
+      steps: 3000
+      batch_tasks: 32
+      policy_config: {<<: *gripper_policy, head: mse, hidden_dims: [100, 100]}
+
   gripper_wtl_trial:
     fn: train_policy
     description: WTL Phase I policy pi_I on the gripper suite (MIL that samples its MDN)
@@ -128,6 +151,7 @@ stages:
     params:
       trials_per_task: 1
       batch_envs: 64
+      conditioning_demo: first   # the original-layout demo, as at meta-test
       seed: 0
 
   gripper_wtl:
@@ -151,6 +175,7 @@ stages:
       demos: gripper_demos
       bc: gripper_bc
       mil: gripper_mil
+      mil_maml: gripper_mil_maml
       wtl_trial: gripper_wtl_trial
       wtl: gripper_wtl
     params:
@@ -160,12 +185,27 @@ stages:
       summary_recording: true
       seed: 0
 
+  gripper_bc_sac:
+    fn: finetune_sac
+    description: BC + SAC, RL fine-tuning per meta-test task, against WTL's one trial (Fig. 9)
+    deps: {demos: gripper_demos, bc: gripper_bc, evaluation: gripper_eval}
+    # CPU-sized (about an hour on 2 cores): 8 meta-test tasks (2 per family), one agent each
+    # from BC seed 0, up to 300 trials; the `paper` preset has the paper's scale
+    params:
+      n_tasks: 8
+      budgets: [0, 1, 3, 10, 30, 100, 300]
+      bc_seeds: [0]
+      agents_per_task: 1
+      eval_episodes: 10
+      seed: 0
+
 presets:
   default: {}
   smoke:     # seconds; what the tests use
     reacher_demos: {n_train_tasks: 16, n_val_tasks: 4, n_test_tasks: 8, batch_envs: 8}
     reacher_bc: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     reacher_mil: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
+    reacher_mil_maml: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     reacher_wtl_trial: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     reacher_trials: {batch_envs: 8}
     reacher_wtl: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
@@ -173,10 +213,12 @@ presets:
     gripper_demos: {extra_train_tasks: 1, train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
     gripper_bc: &gripper_smoke {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     gripper_mil: *gripper_smoke
+    gripper_mil_maml: *gripper_smoke
     gripper_wtl_trial: *gripper_smoke
     gripper_trials: {trials_per_task: 1, batch_envs: 16}
     gripper_wtl: *gripper_smoke
     gripper_eval: {curve_tasks: 4, batch_envs: 8}
+    gripper_bc_sac: {n_tasks: 2, budgets: [0, 2], eval_episodes: 2, batch_size: 32, workers: 1}
   # The gripper vision pipeline (`wtl run --preset vision gripper_eval`): the same stages,
   # the scene camera in every dataset, policies that see the 100x100 view and the 7-D gripper
   # state (spatial-softmax keypoints; separate vision nets for the actor and the embeddings).
@@ -208,7 +250,8 @@ presets:
         demo_embedding: temporal_conv
         trial_embedding: temporal_conv
         use_trial_success: true
-    gripper_eval: {curve_tasks: 8, batch_envs: 16, summary_recording: true}
+    # the MAML baseline is state-space only: not part of the vision evaluation
+    gripper_eval: {curve_tasks: 8, batch_envs: 16, summary_recording: true, deps: {mil_maml: null}}
   # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
   vision_paper:
     gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}
@@ -235,11 +278,12 @@ presets:
         demo_embedding: temporal_conv
         trial_embedding: temporal_conv
         use_trial_success: true
-    gripper_eval: {batch_envs: 40, summary_recording: true}
+    gripper_eval: {batch_envs: 40, summary_recording: true, deps: {mil_maml: null}}
   paper:     # the paper's scale (appendix B, C.1): 10,000 / 1,000 tasks, 50k steps, batch 100
     reacher_demos: {n_train_tasks: 10000, n_val_tasks: 100, n_test_tasks: 1000, batch_envs: 128}
     reacher_bc: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
     reacher_mil: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
+    reacher_mil_maml: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
     reacher_wtl_trial: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
     reacher_wtl: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
     reacher_eval: {curve_tasks: 50}
@@ -248,6 +292,12 @@ presets:
     gripper_bc: &gripper_paper
       {steps: 500000, batch_tasks: 8, target_steps: 40, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 5000}
     gripper_mil: *gripper_paper
+    gripper_mil_maml: *gripper_paper
     gripper_wtl_trial: *gripper_paper
     gripper_trials: {trials_per_task: 1}
     gripper_wtl: *gripper_paper
+    # all 40 meta-test tasks, 4 agents per task (appendix C.4), up to 3,000 trials each
+    gripper_bc_sac:
+      n_tasks: 40
+      agents_per_task: 4
+      budgets: [0, 1, 10, 100, 300, 1000, 1500, 2000, 2500, 3000]

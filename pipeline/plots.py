@@ -62,3 +62,31 @@ def group_bars_plot(table: dict, group_name: str, path: Path, title: str) -> Pat
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def trial_budget_plot(row: dict, path: Path, title: str) -> Path:
+    """Like the paper's Figure 9: BC + SAC success against trials per task (log x), 95%
+    intervals, with WTL's one-trial success as the line to reach; 0 trials is BC itself."""
+    points = [p for p in row["per_budget"] if p["trials"] > 0]
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=120)
+    trials = [p["trials"] for p in points]
+    mean = [p["mean"] for p in points]
+    err = [[p["mean"] - p["ci95"][0] for p in points], [p["ci95"][1] - p["mean"] for p in points]]
+    ax.errorbar(trials, mean, yerr=err, marker="o", ms=4, capsize=3, label=LABELS["bc_sac"])
+    wtl = row["wtl_one_trial"]
+    ax.axhline(wtl["mean"], color="C3", lw=1.5, label=f"{LABELS['wtl']}, 1 trial")
+    ax.axhspan(*wtl["ci95"], color="C3", alpha=0.15)
+    start = next((p for p in row["per_budget"] if p["trials"] == 0), None)
+    if start is not None:
+        ax.axhline(start["mean"], color="C0", ls=":", lw=1, label="BC (0 trials)")
+    ax.set_xscale("log")
+    ax.set_xlabel("trials (episodes) per task")
+    ax.set_ylabel("success rate")
+    ax.set_ylim(0, 1.05)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path

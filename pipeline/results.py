@@ -49,11 +49,9 @@ def collect_results(config: PipelineConfig, out: Path, notes: list[str] | None =
                 )
         results = path / "meta" / RESULTS_FILE
         if results.is_file():
+            # per suite, methods from every stage (e.g. bc_sac beside the evaluation's)
             for key, value in json.loads(results.read_text()).items():
-                if key in SECTIONS:
-                    merged.setdefault(key, {}).update(value)
-                else:
-                    merged[key] = value
+                merged.setdefault(key, {}).update(value)
     return merged
 
 
@@ -69,11 +67,13 @@ def format_table(results: dict) -> str:
             row = methods[method]
             lo, hi = row["ci95"]
             ci = f"[{lo:.3f}, {hi:.3f}]"
+            label = LABELS.get(method, method)
+            if "trials" in row:  # a trial budget's success (BC + SAC)
+                label = f"{label}, {row['trials']} trials"
             lines.append(
-                f"  {LABELS.get(method, method):<22}{row['mean']:>10.3f}  {ci:<22}"
-                f"{row['n_tasks']:>6}{row['n_seeds']:>6}"
+                f"  {label:<22}{row['mean']:>10.3f}  {ci:<22}{row['n_tasks']:>6}{row['n_seeds']:>6}"
             )
-        lines.append("")
+        lines += format_trial_budgets(suite, methods.get("bc_sac")) + [""]
     for suite, matrix in results.get("outcome_matrices", {}).items():
         lines += format_matrix(suite, matrix) + [""]
     return "\n".join(lines).rstrip()
@@ -87,4 +87,26 @@ def format_matrix(suite: str, matrix: dict) -> list[str]:
     lines.append("  " + " " * width + "".join(f"{label:>{width}}" for label in labels))
     for label, row in zip(labels, counts, strict=True):
         lines.append(f"  {label:<{width}}" + "".join(f"{c:>{width}}" for c in row))
+    return lines
+
+
+def format_trial_budgets(suite: str, row: dict | None) -> list[str]:
+    """BC + SAC's success per trial budget against WTL's one trial (paper Table 1)."""
+    if not row:
+        return []
+    wtl = row["wtl_one_trial"]
+    match = row["trials_to_match_wtl"]
+    lines = [
+        f"{suite}: BC + SAC per trial budget ({row['n_tasks']} tasks, {row['agents']} agents); "
+        f"WTL after one trial on these tasks {wtl['mean']:.3f} "
+        f"[{wtl['ci95'][0]:.3f}, {wtl['ci95'][1]:.3f}]"
+    ]
+    for point in row["per_budget"]:
+        lo, hi = point["ci95"]
+        lines.append(f"  {point['trials']:>6} trials {point['mean']:>8.3f}  [{lo:.3f}, {hi:.3f}]")
+    lines.append(
+        f"  reaches WTL's one-trial success after {match} trials"
+        if match is not None
+        else f"  below WTL's one-trial success at every budget up to {row['trials']} trials"
+    )
     return lines

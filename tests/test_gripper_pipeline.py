@@ -13,10 +13,12 @@ from policies.factory import load_policy
 GRIPPER_STAGES = (
     "gripper_bc",
     "gripper_mil",
+    "gripper_mil_maml",
     "gripper_wtl_trial",
     "gripper_trials",
     "gripper_wtl",
     "gripper_eval",
+    "gripper_bc_sac",
 )
 
 
@@ -46,10 +48,12 @@ def test_gripper_results_per_family_with_intervals(smoke_pipeline, capsys):
     assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
     results = json.loads(capsys.readouterr().out)
     rows = results["gripper_state"]
-    assert set(rows) == {"bc", "mil", "wtl_trial", "wtl", "expert"}
+    assert set(rows) == {"bc", "mil", "mil_maml", "wtl_trial", "wtl", "expert", "bc_sac"}
     _, tasks = _test_tasks(paths)
     n_seeds = len(config.stages["gripper_bc"].params["seeds"])
     for method, row in rows.items():
+        if method == "bc_sac":  # a subset of the tasks, per trial budget (its own test)
+            continue
         assert row["metric"] == "success_rate" and row["n_tasks"] == len(tasks)
         assert row["n_seeds"] == (1 if method == "expert" else n_seeds)
         lo, hi = row["ci95"]
@@ -112,3 +116,27 @@ def _test_tasks(paths):
 
     header, tasks = read_tasks(paths["gripper_demos"])
     return header, [t for t in tasks if t.split == "meta_test"]
+
+
+def test_bc_sac_success_per_trial_budget_against_wtls_one_trial(smoke_pipeline, capsys):
+    config, out, paths = smoke_pipeline
+    params = config.stages["gripper_bc_sac"].params
+    assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
+    row = json.loads(capsys.readouterr().out)["gripper_state"]["bc_sac"]
+    assert [p["trials"] for p in row["per_budget"]] == sorted(params["budgets"])
+    assert row["n_tasks"] == params["n_tasks"] and row["agents"] == params["n_tasks"]
+    assert row["trials"] == max(params["budgets"]) and row["mean"] == row["per_budget"][-1]["mean"]
+    for point in row["per_budget"]:
+        lo, hi = point["ci95"]
+        assert 0.0 <= lo <= point["mean"] <= hi <= 1.0
+    # WTL's one-trial success is measured on the same tasks, every training seed
+    n_seeds = len(config.stages["gripper_wtl"].params["seeds"])
+    assert row["wtl_one_trial"]["episodes"] == params["n_tasks"] * n_seeds
+    match = row["trials_to_match_wtl"]
+    reached = [p["trials"] for p in row["per_budget"] if p["mean"] >= row["wtl_one_trial"]["mean"]]
+    assert match == (reached[0] if reached else None)
+    episodes = (paths["gripper_bc_sac"] / "meta" / "bc_sac_episodes.csv").read_text().splitlines()
+    assert len(episodes) == 1 + params["n_tasks"] * max(params["budgets"])  # header + trials
+    assert (paths["gripper_bc_sac"] / "figure9.png").stat().st_size > 1000
+    assert main(["results", "--preset", "smoke", "--out", str(out)]) == 0
+    assert "BC + SAC per trial budget" in capsys.readouterr().out

@@ -54,7 +54,7 @@ def test_results_file_and_figure(smoke_pipeline, capsys):
     results = json.loads(capsys.readouterr().out)
     n_test = config.stages["reacher_demos"].params["n_test_tasks"]
     n_seeds = len(config.stages["reacher_bc"].params["seeds"])
-    assert set(results["reacher"]) == {"bc", "mil", "wtl_trial", "wtl", "expert"}
+    assert set(results["reacher"]) == {"bc", "mil", "mil_maml", "wtl_trial", "wtl", "expert"}
     for method, row in results["reacher"].items():
         assert row["metric"] == "return" and row["n_tasks"] == n_test
         assert row["n_seeds"] == (1 if method == "expert" else n_seeds)
@@ -83,7 +83,8 @@ def test_rollouts_dataset_has_every_episode_labelled(smoke_pipeline):
     )
     n_test = config.stages["reacher_demos"].params["n_test_tasks"]
     n_seeds = len(config.stages["reacher_bc"].params["seeds"])
-    assert bank.num_episodes == n_test * (1 + 4 * n_seeds)
+    methods = [m for m in config.stages["reacher_eval"].deps if m != "demos"]  # + the expert
+    assert bank.num_episodes == n_test * (1 + len(methods) * n_seeds)
     retrials = np.flatnonzero(bank.columns["phase"] == 2)
     trials = bank.columns["trial_episode_index"][retrials]
     assert (bank.columns["phase"][trials] == 1).all()  # each re-trial points at its trial

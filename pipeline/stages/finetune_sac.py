@@ -1,0 +1,203 @@
+"""BC + SAC (paper Table 1, appendix C.4): how many trials per task RL fine-tuning of the BC
+policy needs to match WTL's one trial.
+
+Per meta-test task of a subset, per BC seed and agent: SAC (Stable-Baselines3) from the BC
+actor on the task's sparse reward (pipeline.bc_sac), the deterministic actor's success
+measured on the same held-out episodes of the task after each trial budget. Writes the
+comparison to ``meta/wtl_results.json`` (``bc_sac`` beside the evaluation's methods),
+``figure9.png`` and every training episode's success (``meta/bc_sac_episodes.csv``).
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.bc_sac import SACSettings, finetune_on_task
+from pipeline.checkpoints import seed_paths
+from pipeline.episode_bank import load_episode_bank
+from pipeline.meta_test import METHODS, mean_ci95, summary
+from pipeline.plots import trial_budget_plot
+from pipeline.registry import stage
+from pipeline.results import RESULTS_FILE
+from pipeline.rollout import episode_seed
+from pipeline.suites import get_suite
+from pipeline.tasks import read_tasks
+
+
+@dataclass
+class FinetuneSACParams:
+    split: str = "meta_test"
+    n_tasks: int = 8  # the subset: taken in turn from each task group (family), in task order
+    budgets: list[int] = field(default_factory=lambda: [0, 1, 3, 10, 30, 100, 300])
+    bc_seeds: list[int] = field(default_factory=lambda: [0])
+    agents_per_task: int = 1  # SAC agents per task and BC seed (the paper: 4)
+    eval_episodes: int = 10  # held-out episodes of the task measured after each budget
+    learning_rate: float = 3e-4
+    batch_size: int = 256
+    buffer_size: int = 100_000
+    gamma: float = 0.99
+    tau: float = 0.005
+    ent_coef: str = "auto_0.1"
+    log_std_init: float = -1.0
+    workers: int = 2  # agents trained in parallel processes (one torch thread each)
+    seed: int = 0
+
+
+@stage(
+    "finetune_sac",
+    params=FinetuneSACParams,
+    output="results",
+    inputs=("demos", "bc", "evaluation"),
+)
+def finetune_sac(params: FinetuneSACParams, ctx) -> None:
+    header, records = read_tasks(ctx.inputs["demos"])
+    suite = get_suite(header["env_id"])
+    if suite.metric != "success_rate":
+        raise ValueError(f"finetune_sac: {suite.env_id} has no success signal to fine-tune on")
+    tasks = task_subset([r for r in records if r.split == params.split], suite, params.n_tasks)
+    if not tasks:
+        raise ValueError(f"finetune_sac.split: no {params.split!r} tasks in the demos dataset")
+    checkpoints = seed_paths(ctx.inputs["bc"])
+    missing = [s for s in params.bc_seeds if s not in checkpoints]
+    if missing:
+        raise ValueError(f"finetune_sac.bc_seeds: {missing} not in {sorted(checkpoints)}")
+    settings = SACSettings(
+        learning_rate=params.learning_rate,
+        buffer_size=params.buffer_size,
+        batch_size=params.batch_size,
+        gamma=params.gamma,
+        tau=params.tau,
+        ent_coef=params.ent_coef,
+        log_std_init=params.log_std_init,
+    )
+    jobs = [
+        {
+            "checkpoint": str(checkpoints[bc_seed]),
+            "env_id": suite.env_id,
+            "facts": task.facts,
+            "budgets": list(params.budgets),
+            "eval_seeds": [
+                episode_seed(params.seed, task.task_id, 1, e) for e in range(params.eval_episodes)
+            ],
+            "seed": episode_seed(params.seed, task.task_id, 0, bc_seed, agent) % 2**31,
+            "settings": asdict(settings),
+            "key": (task.task_id, bc_seed, agent),
+            "workers": params.workers,
+        }
+        for task in tasks
+        for bc_seed in params.bc_seeds
+        for agent in range(params.agents_per_task)
+    ]
+    bar = ctx.progress(len(jobs), "BC + SAC agents", unit="agent")
+    runs = []
+    for run in _map(_finetune_job, jobs, params.workers):
+        runs.append(run)
+        bar.update(1)
+
+    wtl = wtl_one_trial(ctx.inputs["evaluation"], [t.task_id for t in tasks])
+    row = budget_summary(runs, params.budgets, len(tasks), len(params.bc_seeds), wtl)
+    (ctx.output / "meta").mkdir(parents=True, exist_ok=True)
+    (ctx.output / "meta" / RESULTS_FILE).write_text(
+        json.dumps({suite.name: {"bc_sac": row}}, indent=2) + "\n"
+    )
+    _write_episodes(ctx.output / "meta" / "bc_sac_episodes.csv", runs)
+    trial_budget_plot(
+        row,
+        ctx.output / "figure9.png",
+        title=f"{suite.name}: BC + SAC on {len(tasks)} {params.split} tasks vs WTL's one trial",
+    )
+
+
+def task_subset(tasks: list, suite, n_tasks: int) -> list:
+    """``n_tasks`` tasks taken in turn from each task group, in task order (0: all)."""
+    if n_tasks <= 0 or n_tasks >= len(tasks):
+        return tasks
+    by_group: dict[str, list] = {}
+    for task in tasks:
+        by_group.setdefault(suite.group_of(task.facts), []).append(task)
+    picked, queues = [], [list(q) for q in by_group.values()]
+    while len(picked) < n_tasks:
+        for queue in queues:
+            if queue and len(picked) < n_tasks:
+                picked.append(queue.pop(0))
+    return sorted(picked, key=lambda t: t.task_id)
+
+
+def _map(fn, jobs: list[dict], workers: int):
+    """``fn`` over ``jobs``, in order: in this process for ``workers`` <= 1, else in a pool."""
+    if workers <= 1:
+        yield from map(fn, jobs)
+        return
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+        yield from pool.map(fn, jobs)
+
+
+def _finetune_job(job: dict) -> dict:
+    import torch
+
+    from policies.factory import load_policy
+
+    if job["workers"] > 1:
+        torch.set_num_threads(1)  # the pool's processes share the cores
+    suite = get_suite(job["env_id"])
+    bc = copy.deepcopy(load_policy(Path(job["checkpoint"]), "bc", "cpu"))
+    out = finetune_on_task(
+        bc,
+        job["env_id"],
+        suite.task_from_facts(job["facts"]),
+        job["budgets"],
+        job["eval_seeds"],
+        job["seed"],
+        SACSettings(**job["settings"]),
+    )
+    return {"key": job["key"], **out}
+
+
+def wtl_one_trial(evaluation: Path, task_ids: list[int]) -> dict:
+    """WTL's re-trial success (after one demo and one trial) on the same tasks, every
+    training seed, from the evaluation-rollouts dataset."""
+    bank = load_episode_bank(evaluation, extra=("method", "task_id"))
+    rows = (bank.columns["method"] == METHODS.index("wtl")) & np.isin(
+        bank.columns["task_id"], task_ids
+    )
+    if not rows.any():
+        raise ValueError(f"{evaluation}: no WTL re-trials of tasks {task_ids}")
+    mean, ci = mean_ci95(bank.success[rows].astype(float))
+    return {"mean": mean, "ci95": [max(ci[0], 0.0), min(ci[1], 1.0)], "episodes": int(rows.sum())}
+
+
+def budget_summary(runs: list[dict], budgets: list[int], n_tasks: int, n_seeds: int, wtl: dict):
+    """Success per trial budget over tasks x BC seeds x agents; the headline is the largest
+    budget; ``trials_to_match_wtl`` the smallest budget whose mean reaches WTL's."""
+    per_budget = []
+    for budget in sorted(set(budgets)):
+        values = np.array([run["success_at_budget"][budget] for run in runs])
+        per_budget.append({"trials": budget, **summary(values, "success_rate", n_tasks, n_seeds)})
+    reached = [b["trials"] for b in per_budget if b["mean"] >= wtl["mean"]]
+    headline = per_budget[-1]
+    return {
+        **headline,
+        "trials": headline["trials"],
+        "agents": len(runs),
+        "per_budget": per_budget,
+        "wtl_one_trial": wtl,
+        "trials_to_match_wtl": reached[0] if reached else None,
+    }
+
+
+def _write_episodes(path: Path, runs: list[dict]) -> None:
+    with path.open("w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(["task_id", "bc_seed", "agent", "episode", "success"])
+        for run in runs:
+            task_id, bc_seed, agent = run["key"]
+            for i, success in enumerate(run["training_episode_success"]):
+                out.writerow([task_id, bc_seed, agent, i + 1, int(success)])
