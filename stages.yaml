@@ -126,12 +126,13 @@ stages:
     fn: train_policy
     description: MAML MIL on the gripper suite, one inner BC step on the demo (MSE loss)
     deps: {demos: gripper_demos}
-    # the MIL paper's loss (squared error) and a 2 x 100 actor: second-order MAML steps on 2
-    # cores are ~10x the contextual policies' cost, so a smaller net and budget
+    # the MIL paper's loss (squared error) and a 2 x 100 actor: second-order MAML steps on
+    # the contextual policies' 2 x 256 MDN net run at ~3 steps/s on 2 cores, this one at ~40;
+    # 9,000 steps: at 3,000 its training loss was still falling (0.97 -> 0.90 in the last 1,000)
     params:
       <<: *gripper_train
       policy: mil_maml
-      steps: 3000
+      steps: 9000
       batch_tasks: 32
       policy_config: {<<: *gripper_policy, head: mse, hidden_dims: [100, 100]}
 
@@ -190,10 +191,10 @@ stages:
     description: BC + SAC, RL fine-tuning per meta-test task, against WTL's one trial (Fig. 9)
     deps: {demos: gripper_demos, bc: gripper_bc, evaluation: gripper_eval}
     # CPU-sized (about an hour on 2 cores): 8 meta-test tasks (2 per family), one agent each
-    # from BC seed 0, up to 300 trials; the `paper` preset has the paper's scale
+    # from BC seed 0, up to 500 trials; the `paper` preset has the paper's scale
     params:
       n_tasks: 8
-      budgets: [0, 1, 3, 10, 30, 100, 300]
+      budgets: [0, 1, 3, 10, 30, 100, 300, 500]
       bc_seeds: [0]
       agents_per_task: 1
       eval_episodes: 10

@@ -74,7 +74,7 @@ def _actor_width(bc: ContextualPolicy) -> int:
 class BCSACPolicy(SACPolicy):
     """SB3's SAC policy whose actor is a :class:`BCActor` around ``bc_policy``."""
 
-    def __init__(self, *args, bc_policy: ContextualPolicy, log_std_init: float = -1.0, **kwargs):
+    def __init__(self, *args, bc_policy: ContextualPolicy, log_std_init: float = -2.0, **kwargs):
         # SB3 builds the actor inside __init__; stash what make_actor needs on the class
         # instance dict before nn.Module's own attributes exist
         object.__setattr__(self, "_bc_args", (bc_policy, log_std_init))
@@ -96,7 +96,7 @@ class SACSettings:
     tau: float = 0.005
     ent_coef: str = "auto_0.1"
     critic_hidden: tuple[int, ...] = (256, 256)
-    log_std_init: float = -1.0
+    log_std_init: float = -2.0
     device: str = "cpu"
 
 

@@ -36,7 +36,7 @@ from pipeline.tasks import read_tasks
 class FinetuneSACParams:
     split: str = "meta_test"
     n_tasks: int = 8  # the subset: taken in turn from each task group (family), in task order
-    budgets: list[int] = field(default_factory=lambda: [0, 1, 3, 10, 30, 100, 300])
+    budgets: list[int] = field(default_factory=lambda: [0, 1, 3, 10, 30, 100, 300, 500])
     bc_seeds: list[int] = field(default_factory=lambda: [0])
     agents_per_task: int = 1  # SAC agents per task and BC seed (the paper: 4)
     eval_episodes: int = 10  # held-out episodes of the task measured after each budget
@@ -46,7 +46,7 @@ class FinetuneSACParams:
     gamma: float = 0.99
     tau: float = 0.005
     ent_coef: str = "auto_0.1"
-    log_std_init: float = -1.0
+    log_std_init: float = -2.0
     workers: int = 2  # agents trained in parallel processes (one torch thread each)
     seed: int = 0
 
