@@ -100,3 +100,17 @@ def test_feature_mismatch_names_the_dataset(smoke_demos, tmp_path, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert str(demos_root) in err and "observation.state has 12 dims" in err and "takes 10" in err
+
+
+def test_eval_adapts_the_maml_policy_on_each_tasks_demo(tmp_path):
+    make_policy("mil_maml", 12, 2, inner_lr=0.1).save_pretrained(tmp_path / "maml")
+    argv = [
+        "eval",
+        f"--policy.path={tmp_path / 'maml'}",
+        "--env.type=reacher",
+        "--eval.n_episodes=3",
+        f"--output_dir={tmp_path / 'eval'}",
+    ]
+    assert main(argv) == 0
+    info = json.loads((tmp_path / "eval" / "eval_info.json").read_text())
+    assert info["method"] == "mil_maml" and info["overall"]["n_episodes"] == 3
