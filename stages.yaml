@@ -2,7 +2,7 @@
 # date, `wtl status` says why. Params here are the default preset (the CPU main job on 2
 # cores: the reacher ~13 minutes, the gripper state-space pipeline ~50); the presets
 # below override them. A bare `wtl run` runs the default targets (and what they need); the
-# BC + SAC comparison, an hour more on a CPU, runs with `wtl run gripper_bc_sac`.
+# BC + SAC comparison, ~35 min more on 2 cores, runs with `wtl run gripper_bc_sac`.
 default_targets: [reacher_eval, gripper_eval]
 
 stages:
@@ -190,7 +190,7 @@ stages:
     fn: finetune_sac
     description: BC + SAC, RL fine-tuning per meta-test task, against WTL's one trial (Fig. 9)
     deps: {demos: gripper_demos, bc: gripper_bc, evaluation: gripper_eval}
-    # CPU-sized (about an hour on 2 cores): 8 meta-test tasks (2 per family), one agent each
+    # CPU-sized (~35 min on 2 cores): 8 meta-test tasks (2 per family), one agent each
     # from BC seed 0, up to 500 trials; the `paper` preset has the paper's scale
     params:
       n_tasks: 8
