@@ -144,24 +144,23 @@ def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfi
                 raise ConfigError(f"{key}.{stage_name}: no stage named {stage_name!r}")
             if not isinstance(values, dict):
                 raise ConfigError(f"{key}.{stage_name}: expected a mapping of params")
-            params = {k: v for k, v in values.items() if k != "deps"}
+            params, deps = _split_deps(values)
             _check_params(declared[stage_name][0], params, f"{key}.{stage_name}")
-            _preset_deps(declared[stage_name], values.get("deps"), raw_stages, key, stage_name)
+            _preset_deps(declared[stage_name], deps, raw_stages, key, stage_name)
     if preset not in presets:
         raise ConfigError(f"{where}: unknown preset {preset!r}; declared: {sorted(presets)}")
 
-    overrides = presets[preset] or {}
-    for name, values in overrides.items():
+    # the chosen preset over the declared stages: its params over theirs, its deps rebound
+    for name, values in (presets[preset] or {}).items():
         registered, deps, params, description = declared[name]
-        rebound = {**deps, **(values.get("deps") or {})}
-        deps = {role: upstream for role, upstream in rebound.items() if upstream is not None}
-        declared[name] = (registered, deps, params, description)
+        overrides, rebound = _split_deps(values)
+        deps = {role: up for role, up in {**deps, **rebound}.items() if up is not None}
+        declared[name] = (registered, deps, {**params, **overrides}, description)
     order = _topological_order({name: d[1] for name, d in declared.items()}, where)
     stages = {}
     for name in order:
         registered, deps, params, description = declared[name]
-        preset_params = {k: v for k, v in (overrides.get(name) or {}).items() if k != "deps"}
-        resolved = {**_defaults(registered), **params, **preset_params}
+        resolved = {**_defaults(registered), **params}
         missing = [p for p, v in resolved.items() if v is dataclasses.MISSING]
         if missing:
             raise ConfigError(f"{where}: stages.{name}.params: missing required {missing}")
@@ -182,10 +181,13 @@ def _default_targets(raw: dict, stages: dict, where: str) -> tuple[str, ...]:
     return tuple(targets)
 
 
+def _split_deps(values: dict) -> tuple[dict, Any]:
+    """A preset's entry for one stage as (params, deps rebinding)."""
+    return {k: v for k, v in values.items() if k != "deps"}, values.get("deps") or {}
+
+
 def _preset_deps(declared: tuple, deps: Any, raw_stages: dict, key: str, name: str) -> None:
     """A preset's ``deps``: each role rebound to a declared stage, or an optional one to null."""
-    if deps is None:
-        return
     key = f"{key}.{name}.deps"
     if not isinstance(deps, dict):
         raise ConfigError(f"{key}: expected a mapping of input role -> stage name or null")
