@@ -150,7 +150,9 @@ stages:
     description: pi_I's trials on every gripper meta-train task, per task and pi_I seed
     deps: {demos: gripper_demos, trial_policy: gripper_wtl_trial}
     params:
-      trials_per_task: 1
+      # the paper uses 1; 2 give pi_II twice the (demo, trial) pairs per target demo:
+      # WTL on meta_val 0.675 -> 0.725 (docs/gripper_results.md)
+      trials_per_task: 2
       batch_envs: 64
       conditioning_demo: first   # the original-layout demo, as at meta-test
       seed: 0
