@@ -123,10 +123,7 @@ class RetrialSampler:
                 trial["lengths"],
                 trial["success"],
                 rng,
-                demo["states"],
-                demo["lengths"],
                 images=trial["images"],
-                demo_images=demo["images"],
             )
         )
         batch["_cond_episode"], batch["_target_episode"] = cond, target

@@ -140,10 +140,7 @@ def policy_act_fn(
                 trials["lengths"][index],
                 trials["success"][index],
                 None,
-                demos.states[index],
-                demos.lengths[index],
                 images=None if trials["images"] is None else trials["images"][index],
-                demo_images=demo_images,
             )
         )
     if not inputs:  # BC: no context

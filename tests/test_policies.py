@@ -81,7 +81,11 @@ GRIPPER_RETRIAL = {  # the gripper pi_II: temporal-conv embeddings of demo and t
 }
 
 
-@pytest.mark.parametrize("overrides", [{}, GRIPPER_RETRIAL], ids=["mean", "temporal_conv"])
+@pytest.mark.parametrize(
+    "overrides",
+    [{}, GRIPPER_RETRIAL, {**GRIPPER_RETRIAL, "trial_conv_demo": "steps"}],
+    ids=["mean", "temporal_conv", "temporal_conv_demo_steps"],
+)
 def test_retrial_action_depends_on_the_trial_and_its_rewards(overrides):
     policy = make_policy("wtl", 12, 2, STATS, **overrides)
     batch = _batch()
@@ -95,6 +99,32 @@ def test_retrial_action_depends_on_the_trial_and_its_rewards(overrides):
     assert not torch.allclose(base, policy.act(state, policy.embed_context(flipped)))
     mil = make_policy("mil", 12, 2, STATS)
     assert torch.equal(mil.embed_context(batch), mil.embed_context(flipped))
+
+
+def test_temporal_conv_trial_embedding_sees_success_and_demo_at_every_step():
+    """The original code's re-trial embedding: the conv runs over [trial step, reward,
+    success, demo embedding], so its output (not only the actor's success input) moves
+    with the trial's success and with the demo."""
+    policy = make_policy("wtl", 12, 2, STATS, **GRIPPER_RETRIAL)
+    g = torch.Generator().manual_seed(3)
+    batch = {
+        "demo.observation.state": torch.randn(4, 40, 12, generator=g),
+        "trial.observation.state": torch.randn(4, 40, 12, generator=g),
+        "trial.action": torch.randn(4, 40, 2, generator=g),
+        "trial.reward": torch.zeros(4, 40),
+        "trial.success": torch.tensor([1.0, -1.0, 1.0, -1.0]),
+    }
+    width = policy.config.embedding_dim
+
+    def trial_part(b):  # context = [demo embedding, trial embedding, success]
+        return policy.embed_context(b)[:, width : 2 * width]
+
+    base = trial_part(batch)
+    flipped = trial_part(dict(batch, **{"trial.success": -batch["trial.success"]}))
+    other_demo = trial_part(dict(batch, **{"demo.observation.state": torch.randn(4, 40, 12)}))
+    assert not torch.allclose(base, flipped) and not torch.allclose(base, other_demo)
+    conv_in = policy.trial_embedding.conv[0].in_channels
+    assert conv_in == 12 + 1 + 1 + width  # trial state, reward, success, demo embedding
 
 
 def test_relative_action_dims_predict_offsets_from_the_state():

@@ -11,6 +11,9 @@ Args most users change:
     demo_embedding: ``none``, ``last_state`` (reacher), ``temporal_conv`` (gripper) or
         ``gradient`` (MAML: the demo conditions by an inner gradient step, wtl_mil_maml).
     trial_embedding: ``none``, ``mean`` (reacher) or ``temporal_conv`` (gripper).
+    trial_conv_demo: what the temporal-conv trial embedding sees of the demo at each step:
+        ``embedding`` (the original code's: [trial step, reward, success, demo embedding],
+        the last two tiled over time) or ``steps`` ([demo step, trial step, reward]).
     sample_actions: sample from the head when acting (the trial policy explores this way).
     optimizer_lr: Adam learning rate (paper: 1e-3 state-space).
 Vision (the paper's gripper vision policies):
@@ -40,6 +43,7 @@ from lerobot.optim import AdamConfig
 
 DEMO_EMBEDDINGS = ("none", "last_state", "temporal_conv", "gradient")
 TRIAL_EMBEDDINGS = ("none", "mean", "temporal_conv")
+TRIAL_CONV_DEMO = ("embedding", "steps")
 HEADS = ("mse", "gaussian", "mdn")
 STATE_KEY = "observation.state"
 ACTION_KEY = "action"
@@ -55,6 +59,7 @@ class ContextualPolicyConfig(PreTrainedConfig):
     mdn_components: int = 10
     demo_embedding: str = "none"
     trial_embedding: str = "none"
+    trial_conv_demo: str = "embedding"
     embedding_hidden: list[int] = field(default_factory=lambda: [100, 100])
     embedding_dim: int = 32
     conv_channels: list[int] = field(default_factory=lambda: [64, 32])
@@ -83,6 +88,7 @@ class ContextualPolicyConfig(PreTrainedConfig):
             ("head", self.head, HEADS),
             ("demo_embedding", self.demo_embedding, DEMO_EMBEDDINGS),
             ("trial_embedding", self.trial_embedding, TRIAL_EMBEDDINGS),
+            ("trial_conv_demo", self.trial_conv_demo, TRIAL_CONV_DEMO),
         ]:
             if value not in allowed:
                 raise ValueError(f"{type(self).__name__}.{name}: {value!r} not in {allowed}")

@@ -63,11 +63,10 @@ def trial_context(
     lengths: np.ndarray,
     success: np.ndarray,
     rng: np.random.Generator | None = None,
-    demo_states: np.ndarray | None = None,
-    demo_lengths: np.ndarray | None = None,
     images: np.ndarray | None = None,
-    demo_images: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
+    """The trial's inputs; the policy embeds it together with the demo's context (from
+    ``demo_context``), so a trial is always passed beside its demo."""
     out: dict[str, np.ndarray] = {}
     if config.trial_embedding == "mean":
         # all transitions; the mean embedding is order-free and masks the padding
@@ -82,19 +81,15 @@ def trial_context(
         )
     elif config.trial_embedding == "temporal_conv":
         index = subsample_batch(lengths, config.subsample_length, rng)
-        demo_index = subsample_batch(demo_lengths, config.subsample_length, rng)
         out.update(
             {
                 TRIAL_STATE: _gather(states, index),
                 TRIAL_ACTION: _gather(actions, index),
                 TRIAL_REWARD: _gather(rewards, index),
-                DEMO_STATE: _gather(demo_states, demo_index),
             }
         )
         if config.uses_images:
-            key = config.image_key
-            out[f"trial.{key}"] = _gather(_required(images, "trial"), index)
-            out[f"demo.{key}"] = _gather(_required(demo_images, "demo"), demo_index)
+            out[f"trial.{config.image_key}"] = _gather(_required(images, "trial"), index)
     if config.use_trial_success:
         out[TRIAL_SUCCESS] = np.where(np.asarray(success, dtype=bool), 1.0, -1.0)
     return out

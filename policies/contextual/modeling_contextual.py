@@ -92,9 +92,8 @@ class ContextualPolicy(PreTrainedPolicy):
             )
             context_dim += config.embedding_dim
         elif config.trial_embedding == "temporal_conv":
-            # [demo step, trial step, trial reward] per step, concatenated on features
             self.trial_embedding = TemporalConvEmbedding(
-                2 * step + 1,
+                self._trial_step_width(step, context_dim),
                 u,
                 tuple(config.conv_channels),
                 config.conv_kernel,
@@ -112,6 +111,30 @@ class ContextualPolicy(PreTrainedPolicy):
             a,
             config.mdn_components,
         )
+
+    def _trial_step_width(self, step: int, demo_dim: int) -> int:
+        """Features per step of the temporal-conv trial embedding (see ``_trial_steps``)."""
+        if self.config.trial_conv_demo == "steps":
+            return 2 * step + 1
+        return step + 1 + int(self.config.use_trial_success) + demo_dim
+
+    def _trial_steps(
+        self, trial: Tensor, reward: Tensor, demo: Tensor | None, parts: list, batch: dict
+    ) -> Tensor:
+        """The temporal-conv trial embedding's input (B, U, F), per ``trial_conv_demo``:
+        ``steps``: [demo step, trial step, reward]; ``embedding`` (the original code's):
+        [trial step, reward, success, demo embedding], the last two tiled over time, so the
+        convolution sees what the trial did and whether it worked at every step."""
+        if self.config.trial_conv_demo == "steps":
+            if demo is None:
+                raise ValueError("trial_conv_demo 'steps' needs a demo: set demo_embedding")
+            return torch.cat([demo, trial, reward[..., None]], -1)
+        tiled = [batch[TRIAL_SUCCESS].reshape(-1, 1)] if self.config.use_trial_success else []
+        tiled += parts[:1]  # the demo's embedding (none for a demo-free policy)
+        steps = trial.shape[1]
+        per_step = [trial, reward[..., None]]
+        per_step += [t.to(trial.dtype)[:, None].expand(-1, steps, -1) for t in tiled]
+        return torch.cat(per_step, -1)
 
     def _init_inputs(self, config: ContextualPolicyConfig, stats: dict) -> tuple[int, int]:
         """Config checks and the normalisers; returns (state dims seen, action dims)."""
@@ -154,6 +177,7 @@ class ContextualPolicy(PreTrainedPolicy):
         parts = []
         ref = batch[DEMO_STATE] if cfg.uses_demo else batch[STATE_KEY]
         images = cfg.image_key
+        demo = None
         if cfg.uses_demo:
             demo = self._steps(batch[DEMO_STATE], batch.get(f"demo.{images}"), self.episode_encoder)
             if cfg.demo_embedding == "last_state":
@@ -171,7 +195,8 @@ class ContextualPolicy(PreTrainedPolicy):
                 trial = self._steps(
                     batch[TRIAL_STATE], batch.get(f"trial.{images}"), self.episode_encoder
                 )
-                parts.append(self.trial_embedding(torch.cat([demo, trial, reward[..., None]], -1)))
+                steps = self._trial_steps(trial, reward, demo, parts, batch)
+                parts.append(self.trial_embedding(steps))
         if cfg.use_trial_success:
             parts.append(batch[TRIAL_SUCCESS].reshape(-1, 1).to(ref.dtype))
         if not parts:
