@@ -82,7 +82,7 @@ class BCSACPolicy(SACPolicy):
 
     def make_actor(self, features_extractor=None) -> BCActor:
         kwargs = self._update_features_extractor(self.actor_kwargs, features_extractor)
-        actor = BCActor(**{**kwargs, "net_arch": []}).to(self.device)
+        actor = BCActor(**{**kwargs, "net_arch": []})
         actor.attach(*self._bc_args)
         return actor.to(self.device)
 

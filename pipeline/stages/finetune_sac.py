@@ -10,11 +10,10 @@ comparison to ``meta/wtl_results.json`` (``bc_sac`` beside the evaluation's meth
 
 from __future__ import annotations
 
-import copy
 import csv
 import json
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -23,7 +22,7 @@ import numpy as np
 from pipeline.bc_sac import SACSettings, finetune_on_task
 from pipeline.checkpoints import seed_paths
 from pipeline.episode_bank import load_episode_bank
-from pipeline.meta_test import METHODS, mean_ci95, summary
+from pipeline.meta_test import METHODS, summary
 from pipeline.plots import trial_budget_plot
 from pipeline.registry import stage
 from pipeline.results import RESULTS_FILE
@@ -33,20 +32,15 @@ from pipeline.tasks import read_tasks
 
 
 @dataclass
-class FinetuneSACParams:
+class FinetuneSACParams(SACSettings):
+    """SAC's own settings (``SACSettings``: lr, batch, buffer, gamma, tau, entropy...) and:"""
+
     split: str = "meta_test"
     n_tasks: int = 8  # the subset: taken in turn from each task group (family), in task order
     budgets: list[int] = field(default_factory=lambda: [0, 1, 3, 10, 30, 100, 300, 500])
     bc_seeds: list[int] = field(default_factory=lambda: [0])
     agents_per_task: int = 1  # SAC agents per task and BC seed (the paper: 4)
     eval_episodes: int = 10  # held-out episodes of the task measured after each budget
-    learning_rate: float = 3e-4
-    batch_size: int = 256
-    buffer_size: int = 100_000
-    gamma: float = 0.99
-    tau: float = 0.005
-    ent_coef: str = "auto_0.1"
-    log_std_init: float = -2.0
     workers: int = 2  # agents trained in parallel processes (one torch thread each)
     seed: int = 0
 
@@ -69,15 +63,7 @@ def finetune_sac(params: FinetuneSACParams, ctx) -> None:
     missing = [s for s in params.bc_seeds if s not in checkpoints]
     if missing:
         raise ValueError(f"finetune_sac.bc_seeds: {missing} not in {sorted(checkpoints)}")
-    settings = SACSettings(
-        learning_rate=params.learning_rate,
-        buffer_size=params.buffer_size,
-        batch_size=params.batch_size,
-        gamma=params.gamma,
-        tau=params.tau,
-        ent_coef=params.ent_coef,
-        log_std_init=params.log_std_init,
-    )
+    settings = SACSettings(**{f.name: getattr(params, f.name) for f in fields(SACSettings)})
     jobs = [
         {
             "checkpoint": str(checkpoints[bc_seed]),
@@ -148,9 +134,8 @@ def _finetune_job(job: dict) -> dict:
     if job["workers"] > 1:
         torch.set_num_threads(1)  # the pool's processes share the cores
     suite = get_suite(job["env_id"])
-    bc = copy.deepcopy(load_policy(Path(job["checkpoint"]), "bc", "cpu"))
     out = finetune_on_task(
-        bc,
+        load_policy(Path(job["checkpoint"]), "bc", "cpu"),
         job["env_id"],
         suite.task_from_facts(job["facts"]),
         job["budgets"],
@@ -164,14 +149,18 @@ def _finetune_job(job: dict) -> dict:
 def wtl_one_trial(evaluation: Path, task_ids: list[int]) -> dict:
     """WTL's re-trial success (after one demo and one trial) on the same tasks, every
     training seed, from the evaluation-rollouts dataset."""
-    bank = load_episode_bank(evaluation, extra=("method", "task_id"))
+    bank = load_episode_bank(evaluation, extra=("method", "task_id", "policy_seed"))
     rows = (bank.columns["method"] == METHODS.index("wtl")) & np.isin(
         bank.columns["task_id"], task_ids
     )
     if not rows.any():
         raise ValueError(f"{evaluation}: no WTL re-trials of tasks {task_ids}")
-    mean, ci = mean_ci95(bank.success[rows].astype(float))
-    return {"mean": mean, "ci95": [max(ci[0], 0.0), min(ci[1], 1.0)], "episodes": int(rows.sum())}
+    n_seeds = len(np.unique(bank.columns["policy_seed"][rows]))
+    values = bank.success[rows].astype(float)
+    return {
+        **summary(values, "success_rate", len(task_ids), n_seeds),
+        "episodes": int(rows.sum()),
+    }
 
 
 def budget_summary(runs: list[dict], budgets: list[int], n_tasks: int, n_seeds: int, wtl: dict):
