@@ -256,6 +256,8 @@ def _matches(value: Any, expected: Any) -> bool:
 
 
 def _type_name(expected: Any) -> str:
+    if typing.get_origin(expected) is typing.Literal:
+        return "one of " + ", ".join(map(repr, typing.get_args(expected)))
     return getattr(expected, "__name__", None) or str(expected).replace("typing.", "")
 
 

@@ -6,6 +6,7 @@ import numpy as np
 
 from pipeline.cli import main
 from pipeline.episode_bank import load_episode_bank
+from pipeline.lineage import read_lineage
 from pipeline.runner import status
 from pipeline.tasks import read_tasks
 
@@ -44,6 +45,29 @@ def test_trials_dataset_knows_its_task_demo_and_rewards(smoke_pipeline):
     np.testing.assert_allclose(trials.columns["episode_return"], trials.returns, rtol=1e-5)
     card = (trials_root / "README.md").read_text()
     assert "trial success rate" in card and paths["reacher_demos"].name in card
+
+
+def test_trials_do_not_depend_on_what_ran_before_in_the_process(smoke_pipeline, tmp_path):
+    """pi_I samples its actions: the stage seeds that sampling, so a trials dataset is a
+    function of its inputs and seed (here: re-collected after scrambling torch's RNG)."""
+    import torch
+
+    from pipeline.registry import get_stage
+    from pipeline.runner import StageContext
+
+    config, _, paths = smoke_pipeline
+    spec = config.stages["reacher_trials"]
+    registered = get_stage(spec.fn)
+    inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
+    lineage = read_lineage(paths["reacher_trials"])
+    torch.manual_seed(12345)
+    torch.rand(1000)
+    ctx = StageContext("reacher_trials", "again", tmp_path, inputs, {}, lineage, quiet=True)
+    registered.fn(registered.params_type(**spec.params), ctx)
+    again = load_episode_bank(tmp_path)
+    first = load_episode_bank(paths["reacher_trials"])
+    np.testing.assert_array_equal(again.actions, first.actions)
+    np.testing.assert_array_equal(again.states, first.states)
 
 
 def test_results_file_and_figure(smoke_pipeline, capsys):

@@ -257,6 +257,11 @@ def test_a_preset_unbinds_an_optional_input_or_rebinds_one(tmp_path):
             "presets.p.b.deps.colour: 'toy_sum' has no input 'colour'",
         ),
         ("stages:\n  a: {fn: toy_source\n", "not valid YAML"),
+        (
+            "stages:\n  a:\n    fn: collect_trials\n    deps: {demos: a, trial_policy: a}\n"
+            "    params: {conditioning_demo: second}\n",
+            "stages.a.params.conditioning_demo: expected one of 'first', 'any', got 'second'",
+        ),
     ],
 )
 def test_bad_config_errors_name_file_and_key(tmp_path, text, message):

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal, get_args
 
 import numpy as np
+import torch
 
 from data_cards import render_card
 from pipeline.checkpoints import load_seeds
@@ -35,7 +37,8 @@ TRIAL_DOCS = {
     "episode_return": "the whole episode's return (sum of next.reward)",
 }
 
-CONDITIONING_DEMOS = ("first", "any")
+ConditioningDemo = Literal["first", "any"]
+CONDITIONING_DEMOS = get_args(ConditioningDemo)
 
 
 @dataclass
@@ -44,7 +47,7 @@ class TrialsParams:
     # which demo conditions a trial: "first", the one meta-test conditions on (the gripper's
     # only demo in the task's original layout, so trial and pi_II's target demo both see the
     # swapped scene, as trial and re-trial do at test time); "any" of the task's demos
-    conditioning_demo: str = "first"
+    conditioning_demo: ConditioningDemo = "first"
     splits: list[str] = field(default_factory=lambda: ["meta_train"])
     batch_envs: int = 100
     device: str = "auto"  # auto: the GPU when present
@@ -90,6 +93,9 @@ def collect_trials(params: TrialsParams, ctx) -> None:
     bar = ctx.progress(len(jobs), "trials", unit="ep")
     episodes = []
     for policy_seed, policy in policies.items():
+        # pi_I samples its actions from torch's generator: seeded here, the trials are a
+        # function of the stage's inputs and seed, not of what ran before in the process
+        torch.manual_seed(episode_seed(params.seed, policy_seed, 4))
         index = np.array([i for i, j in enumerate(jobs) if j[0] == policy_seed])
         mine = conditioning.subset(index)
         episodes += rollout_in_batches(
