@@ -64,9 +64,9 @@ stages:
     # lr chosen on the meta_val tasks (benchmarks/reacher_retrial_lr_sweep.py, docs/reacher.md)
     params: {<<: *train, policy: wtl, steps: 7000, lr: 0.006, lr_schedule: cosine}
 
-  reacher_eval:
-    fn: evaluate
-    description: meta-test protocol (Alg. 2) on held-out tasks; results and Figure 4
+  reacher_rollouts:
+    fn: meta_test_rollouts
+    description: meta-test protocol (Alg. 2) on held-out tasks, and the learning-curve snapshots
     deps:
       demos: reacher_demos
       bc: reacher_bc
@@ -78,6 +78,11 @@ stages:
       split: meta_test
       curve_tasks: 50
       seed: 0
+
+  reacher_eval:
+    fn: score_meta_test
+    description: results from the rollouts (bootstrap intervals, paired differences), Figure 4
+    deps: {rollouts: reacher_rollouts}
 
   gripper_demos:
     fn: gripper_demos
@@ -171,9 +176,9 @@ stages:
         trial_embedding: temporal_conv
         use_trial_success: true
 
-  gripper_eval:
-    fn: evaluate
-    description: meta-test protocol (Alg. 2) on the 40 held-out gripper tasks; Figure 6
+  gripper_rollouts:
+    fn: meta_test_rollouts
+    description: meta-test protocol (Alg. 2) on the 40 held-out gripper tasks, and the snapshots
     deps:
       demos: gripper_demos
       bc: gripper_bc
@@ -185,13 +190,19 @@ stages:
       split: meta_test
       curve_tasks: 40
       batch_envs: 40
-      summary_recording: true
       seed: 0
+
+  gripper_eval:
+    fn: score_meta_test
+    description: results per family, paired differences, outcome matrix, Figures 4 and 6
+    deps: {rollouts: gripper_rollouts}
+    params:
+      summary_recording: true
 
   gripper_bc_sac:
     fn: finetune_sac
     description: BC + SAC, RL fine-tuning per meta-test task, against WTL's one trial (Fig. 9)
-    deps: {demos: gripper_demos, bc: gripper_bc, evaluation: gripper_eval}
+    deps: {demos: gripper_demos, bc: gripper_bc, rollouts: gripper_rollouts}
     # CPU-sized (~35 min on 2 cores): 8 meta-test tasks (2 per family), one agent each
     # from BC seed 0, up to 500 trials; the `paper` preset has the paper's scale
     params:
@@ -212,7 +223,7 @@ presets:
     reacher_wtl_trial: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     reacher_trials: {batch_envs: 8}
     reacher_wtl: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
-    reacher_eval: {curve_tasks: 4, batch_envs: 8}
+    reacher_rollouts: {curve_tasks: 4, batch_envs: 8}
     gripper_demos: {extra_train_tasks: 1, train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
     gripper_bc: &gripper_smoke {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     gripper_mil: *gripper_smoke
@@ -220,7 +231,7 @@ presets:
     gripper_wtl_trial: *gripper_smoke
     gripper_trials: {trials_per_task: 1, batch_envs: 16}
     gripper_wtl: *gripper_smoke
-    gripper_eval: {curve_tasks: 4, batch_envs: 8}
+    gripper_rollouts: {curve_tasks: 4, batch_envs: 8}
     gripper_bc_sac: {n_tasks: 2, budgets: [0, 2], eval_episodes: 2, batch_size: 32, workers: 1}
   # The gripper vision pipeline (`wtl run --preset vision gripper_eval`): the same stages,
   # the scene camera in every dataset, policies that see the 100x100 view and the 7-D gripper
@@ -254,7 +265,7 @@ presets:
         trial_embedding: temporal_conv
         use_trial_success: true
     # the MAML baseline is state-space only: not part of the vision evaluation
-    gripper_eval: {curve_tasks: 8, batch_envs: 16, summary_recording: true, deps: {mil_maml: null}}
+    gripper_rollouts: {curve_tasks: 8, batch_envs: 16, deps: {mil_maml: null}}
   # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
   vision_paper:
     gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}
@@ -281,7 +292,7 @@ presets:
         demo_embedding: temporal_conv
         trial_embedding: temporal_conv
         use_trial_success: true
-    gripper_eval: {batch_envs: 40, summary_recording: true, deps: {mil_maml: null}}
+    gripper_rollouts: {batch_envs: 40, deps: {mil_maml: null}}
   paper:     # the paper's scale (appendix B, C.1): 10,000 / 1,000 tasks, 50k steps, batch 100
     reacher_demos: {n_train_tasks: 10000, n_val_tasks: 100, n_test_tasks: 1000, batch_envs: 128}
     reacher_bc: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
@@ -289,7 +300,7 @@ presets:
     reacher_mil_maml: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
     reacher_wtl_trial: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
     reacher_wtl: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}
-    reacher_eval: {curve_tasks: 50}
+    reacher_rollouts: {curve_tasks: 50}
     # the gripper's (appendix C.2): 500k steps, batch 8 tasks, 5 seeds, full target demos
     gripper_demos: {extra_train_tasks: 0}
     gripper_bc: &gripper_paper

@@ -15,6 +15,7 @@ import torch
 
 from pipeline.episode_bank import EpisodeBank
 from pipeline.meta_batches import ImitationSampler, RetrialSampler
+from pipeline.methods import method
 from pipeline.tasks import TaskRecord
 from policies.contextual.context import to_tensors
 from policies.factory import make_policy
@@ -31,6 +32,7 @@ def synthetic_banks(n_tasks: int = 2000, horizon: int = 50):
             rewards=-rng.random((episodes, horizon)).astype(np.float32),
             lengths=np.full(episodes, horizon),
             success=np.zeros(episodes, bool),
+            step_success=np.zeros((episodes, horizon), bool),
             columns=columns,
             tasks=tasks,
             header={},
@@ -61,11 +63,11 @@ def main() -> None:
         f"device {args.device}, torch threads {torch.get_num_threads()}, "
         f"batch {args.batch_tasks} tasks x 40 steps"
     )
-    for method in ("bc", "mil", "wtl_trial", "wtl"):
-        policy = make_policy(method, 12, 2, device=args.device)
+    for name in ("bc", "mil", "wtl_trial", "wtl"):
+        policy = make_policy(method(name).policy_type, 12, 2, device=args.device)
         sampler = (
             RetrialSampler(demos, trials, policy.config, 0)
-            if method == "wtl"
+            if name == "wtl"
             else ImitationSampler(demos, policy.config)
         )
         optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
@@ -89,7 +91,7 @@ def main() -> None:
         if args.device.startswith("cuda"):
             torch.cuda.synchronize()
         rate = args.steps / (time.perf_counter() - started)
-        print(f"{method:<10} {rate:8.1f} gradient steps/s")
+        print(f"{name:<10} {rate:8.1f} gradient steps/s")
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.lerobot_io import StateDatasetWriter, StockDatasetWriter, load_dataset
-from pipeline.reacher_data import reacher_features
+from pipeline.suites.reacher import reacher_features
 
 
 def episodes(n: int, length: int, seed: int = 0):

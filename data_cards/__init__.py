@@ -8,7 +8,8 @@ from typing import Any
 
 import yaml
 
-TEMPLATE = Path(__file__).parent / "dataset_card.md"
+DATA_FILES = ("dataset_card.md",)  # hashed into the code version of what imports this
+TEMPLATE = Path(__file__).parent / DATA_FILES[0]
 
 
 def render_card(

@@ -36,8 +36,11 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
-ASSET = Path(__file__).parent / "assets" / "reacher.xml"
-MAX_EPISODE_STEPS = 50
+from env import REACHER_STEPS
+
+DATA_FILES = ("assets/reacher.xml",)  # hashed into the code version of what imports this
+ASSET = Path(__file__).parent / DATA_FILES[0]
+MAX_EPISODE_STEPS = REACHER_STEPS
 OBS_DIM = 12
 ACT_DIM = 2
 LINK_LENGTHS = (0.1, 0.11)  # shoulder->elbow, elbow->fingertip (from the MJCF)

@@ -48,7 +48,7 @@ class BCActor(Actor):
         high = torch.as_tensor(self.action_space.high, dtype=torch.float32)
         self.register_buffer("action_low", low)
         self.register_buffer("action_high", high)
-        self.log_std = nn.Linear(_actor_width(bc), low.numel())
+        self.log_std = nn.Linear(bc.feature_width, low.numel())
         nn.init.zeros_(self.log_std.weight)
         nn.init.constant_(self.log_std.bias, log_std_init)
         self.mu = nn.Identity()  # unused: the mean is the BC policy's
@@ -57,18 +57,12 @@ class BCActor(Actor):
     def get_action_dist_params(self, obs: Tensor) -> tuple[Tensor, Tensor, dict]:
         state = obs.float()
         context = state.new_zeros(state.shape[0], 0)
-        features = self.bc._features(state, context)
-        world = self.bc._world_action(self.bc.head.act(features, False), state)
+        features = self.bc.actor_features(state, context)
+        world = self.bc.mean_action(features, state)
         scaled = 2.0 * (world - self.action_low) / (self.action_high - self.action_low) - 1.0
         mean = torch.atanh(scaled.clamp(-1.0 + _EDGE, 1.0 - _EDGE))
         log_std = self.log_std(features).clamp(-20.0, 2.0)  # SB3's LOG_STD_MIN / MAX
         return mean, log_std, {}
-
-
-def _actor_width(bc: ContextualPolicy) -> int:
-    """Width of the BC actor's last hidden layer, the features its head reads."""
-    linears = [m for m in bc.actor.modules() if isinstance(m, nn.Linear)]
-    return linears[-1].out_features
 
 
 class BCSACPolicy(SACPolicy):

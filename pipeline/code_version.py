@@ -2,8 +2,13 @@
 
 We hash the module that defines the stage function and, transitively, every module of this
 project it imports (found by reading import statements, not by running anything), plus the
-data files (card templates, MJCF assets) that sit beside those modules. The runner's own
-modules are left out: changing how stages are scheduled does not change what they produce.
+data files those modules declare they read: a module-level ``DATA_FILES = ("assets/x.xml",)``
+(paths relative to the module's folder, literal strings, so they are read without importing
+the module) registers them. The runner's own modules are left out: changing how stages are
+scheduled does not change what they produce.
+
+What a stage's inputs were computed with is not repeated here: it is in their versions. The
+suite a generic stage runs on enters that way, through the demos stage that imports it.
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ RUNNER_MODULES = frozenset(
         "pipeline.lineage",
     }
 )
-DATA_SUFFIXES = (".md", ".xml", ".yaml", ".json")
+DATA_FILES = "DATA_FILES"  # the module-level name that registers a module's data files
 
 
 @cache
@@ -40,8 +45,31 @@ def _module_file(name: str) -> Path | None:
     return Path(spec.origin)
 
 
+def _tree(path: Path) -> ast.Module:
+    stat = path.stat()
+    return _parse(path, stat.st_mtime_ns, stat.st_size)
+
+
+@cache
+def _parse(path: Path, _mtime: int, _size: int) -> ast.Module:
+    """Parsed once per file version (an edited file is parsed again)."""
+    return ast.parse(path.read_text(), filename=str(path))
+
+
+def data_files(path: Path) -> list[Path]:
+    """The files a module registers in its ``DATA_FILES`` (a literal tuple of paths relative
+    to its folder)."""
+    for node in _tree(path).body:
+        if isinstance(node, ast.Assign | ast.AnnAssign):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if any(isinstance(t, ast.Name) and t.id == DATA_FILES for t in targets):
+                names = ast.literal_eval(node.value)
+                return [path.parent / name for name in names]
+    return []
+
+
 def _imports(name: str, path: Path) -> set[str]:
-    tree = ast.parse(path.read_text(), filename=str(path))
+    tree = _tree(path)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found: set[str] = set()
     for node in ast.walk(tree):
@@ -78,16 +106,23 @@ def module_closure(root: str) -> list[tuple[str, Path]]:
     return sorted(seen.items())
 
 
+def code_files(module: str) -> list[tuple[str, Path]]:
+    """What a stage module's code version covers, as (name, file): its import closure's
+    sources (named by module) and the data files they register (``module:relative path``)."""
+    files = []
+    for name, path in module_closure(module):
+        files.append((name, path))
+        files += [(f"{name}:{d.relative_to(path.parent)}", d) for d in data_files(path)]
+    return files
+
+
 def code_version(module: str) -> str:
     digest = hashlib.sha256()
-    data_dirs: set[Path] = set()
-    for name, path in module_closure(module):
+    for name, path in code_files(module):
+        if not path.is_file():
+            raise FileNotFoundError(
+                f"{path}: registered in {name.split(':')[0]}'s DATA_FILES but missing"
+            )
         digest.update(name.encode())
         digest.update(path.read_bytes())
-        data_dirs.add(path.parent)
-    for directory in sorted(data_dirs):
-        for data_file in sorted(directory.iterdir()):
-            if data_file.suffix in DATA_SUFFIXES and data_file.is_file():
-                digest.update(data_file.name.encode())
-                digest.update(data_file.read_bytes())
     return digest.hexdigest()[:12]

@@ -13,13 +13,14 @@
                                                     # (with their upstream); default all
 
 The base params are the ``default`` preset. Every error names the file and the key path, and
-nothing is run or written unless the whole file is valid.
+nothing is run or written unless the whole file is valid: every preset's params are built into
+their stage's params dataclass at load, so a params class's own checks (``__post_init__``
+raising ``FieldError``, e.g. a training stage's ``policy_config``) run before anything does.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import types
 import typing
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +29,7 @@ from typing import Any
 import yaml
 
 from pipeline.registry import RegisteredStage, registered_stages
+from pipeline.typecheck import FieldError, matches, type_name
 
 DEFAULT_PRESET = "default"
 _STAGE_KEYS = {"fn", "deps", "params", "description"}
@@ -65,14 +67,6 @@ class PipelineConfig:
                 wanted.add(name)
                 stack.extend(self.stages[name].deps.values())
         return [name for name in self.stages if name in wanted]
-
-    def downstream_of(self, name: str) -> list[str]:
-        """The stages that depend on ``name``, directly or not, in dependency order."""
-        dirty = {name}
-        for other, spec in self.stages.items():
-            if dirty.intersection(spec.deps.values()):
-                dirty.add(other)
-        return [other for other in self.stages if other in dirty and other != name]
 
 
 def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfig:
@@ -149,26 +143,41 @@ def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfi
             _preset_deps(declared[stage_name], deps, raw_stages, key, stage_name)
     if preset not in presets:
         raise ConfigError(f"{where}: unknown preset {preset!r}; declared: {sorted(presets)}")
+    # every preset's stages are built (and their params checked), the chosen one kept
+    chosen = {}
+    for preset_name, overrides in presets.items():
+        resolved = _resolve(declared, overrides or {}, where, preset_name)
+        if preset_name == preset:
+            chosen = resolved
+    order = _topological_order({name: spec.deps for name, spec in chosen.items()}, where)
+    stages = {name: chosen[name] for name in order}
+    targets = _default_targets(raw, stages, where)
+    return PipelineConfig(path, preset, stages, tuple(presets), targets)
 
-    # the chosen preset over the declared stages: its params over theirs, its deps rebound
-    for name, values in (presets[preset] or {}).items():
-        registered, deps, params, description = declared[name]
-        overrides, rebound = _split_deps(values)
-        deps = {role: up for role, up in {**deps, **rebound}.items() if up is not None}
-        declared[name] = (registered, deps, {**params, **overrides}, description)
-    order = _topological_order({name: d[1] for name, d in declared.items()}, where)
-    stages = {}
-    for name in order:
-        registered, deps, params, description = declared[name]
+
+def _resolve(declared: dict, overrides: dict, where: str, preset: str) -> dict[str, StageSpec]:
+    """The declared stages with one preset applied (its params over theirs, its deps
+    rebound), each stage's params built into its dataclass so that its checks run."""
+    out = {}
+    for name, (registered, deps, params, description) in declared.items():
+        location = f"stages.{name}.params"
+        if name in overrides:
+            preset_params, rebound = _split_deps(overrides[name])
+            deps = {role: up for role, up in {**deps, **rebound}.items() if up is not None}
+            params = {**params, **preset_params}
+            location = f"presets.{preset}.{name}"
         resolved = {**_defaults(registered), **params}
         missing = [p for p, v in resolved.items() if v is dataclasses.MISSING]
         if missing:
-            raise ConfigError(f"{where}: stages.{name}.params: missing required {missing}")
-        stages[name] = StageSpec(
-            name, registered.name, deps, resolved, registered.output, description
-        )
-    targets = _default_targets(raw, stages, where)
-    return PipelineConfig(path, preset, stages, tuple(presets), targets)
+            raise ConfigError(f"{where}: {location}: missing required {missing}")
+        try:
+            registered.params_type(**resolved)
+        except FieldError as err:
+            raise ConfigError(f"{where}: {location}.{err.key}: {err.message}") from None
+        except (TypeError, ValueError) as err:
+            raise ConfigError(f"{where}: {location}: {err}") from None
+        out[name] = StageSpec(name, registered.name, deps, resolved, registered.output, description)
+    return out
 
 
 def _default_targets(raw: dict, stages: dict, where: str) -> tuple[str, ...]:
@@ -223,42 +232,11 @@ def _check_params(registered: RegisteredStage, values: dict[str, Any], key: str)
                 f"known: {sorted(fields)}"
             )
         expected = hints[param]
-        if not _matches(value, expected):
+        if not matches(value, expected):
             raise ConfigError(
-                f"{key}.{param}: expected {_type_name(expected)}, got {value!r} "
+                f"{key}.{param}: expected {type_name(expected)}, got {value!r} "
                 f"({type(value).__name__})"
             )
-
-
-def _matches(value: Any, expected: Any) -> bool:
-    origin = typing.get_origin(expected)
-    args = typing.get_args(expected)
-    if expected is Any:
-        return True
-    if origin in (typing.Union, types.UnionType):
-        return any(_matches(value, arg) for arg in args)
-    if expected is type(None):
-        return value is None
-    if origin in (list, tuple):
-        if not isinstance(value, list | tuple):
-            return False
-        item_type = args[0] if args else Any
-        return all(_matches(item, item_type) for item in value)
-    if origin is dict:
-        return isinstance(value, dict) and all(_matches(v, args[1]) for v in value.values())
-    if origin is typing.Literal:
-        return value in args
-    if expected is float:
-        return isinstance(value, int | float) and not isinstance(value, bool)
-    if expected is int:
-        return isinstance(value, int) and not isinstance(value, bool)
-    return isinstance(value, expected)
-
-
-def _type_name(expected: Any) -> str:
-    if typing.get_origin(expected) is typing.Literal:
-        return "one of " + ", ".join(map(repr, typing.get_args(expected)))
-    return getattr(expected, "__name__", None) or str(expected).replace("typing.", "")
 
 
 def _topological_order(deps: dict[str, dict[str, str]], where: str) -> list[str]:

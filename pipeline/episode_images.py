@@ -1,5 +1,6 @@
-"""Camera frames as vision policies see them: decoded from a dataset's videos, or taken from
-image observations, then cropped and resized once (env.gripper.camera, the centre crop).
+"""Camera frames as vision policies see them: decoded from a dataset's videos, then cropped
+and resized once by the suite's ``policy_view`` (the gripper's: env.gripper.camera, the
+centre crop).
 
 Episode banks hold the policy's 100x100 view (uint8, 30 KB a frame) rather than the 300x220
 camera frame (198 KB), so a training set of images fits in memory; the paper's random-crop
@@ -9,15 +10,11 @@ augmentation is therefore not applied (the test-time centre crop throughout).
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
-import torch
-
-from env.gripper.camera import crop_and_resize
-
-CHUNK = 256  # frames resized per call (bounds the float32 working memory)
 
 
 def video_keys(root: Path) -> list[str]:
@@ -25,19 +22,9 @@ def video_keys(root: Path) -> list[str]:
     return [k for k, f in info["features"].items() if f["dtype"] == "video"]
 
 
-def policy_view(frames: np.ndarray | torch.Tensor) -> np.ndarray:
-    """(N, H, W, 3) or (N, 3, H, W) uint8 camera frames -> (N, 3, 100, 100) uint8."""
-    frames = torch.as_tensor(np.asarray(frames))
-    if frames.shape[-1] == 3:
-        frames = frames.permute(0, 3, 1, 2)
-    out = []
-    for start in range(0, len(frames), CHUNK):
-        view = crop_and_resize(frames[start : start + CHUNK])
-        out.append((view * 255.0).round().clamp(0, 255).to(torch.uint8).numpy())
-    return np.concatenate(out) if out else np.zeros((0, 3, 100, 100), np.uint8)
-
-
-def load_episode_images(root: Path, key: str, lengths: np.ndarray, horizon: int) -> np.ndarray:
+def load_episode_images(
+    root: Path, key: str, lengths: np.ndarray, horizon: int, policy_view: Callable
+) -> np.ndarray:
     """Every episode's frames of video ``key``, padded: (E, horizon, 3, 100, 100) uint8."""
     from lerobot.datasets.video_utils import decode_video_frames
 

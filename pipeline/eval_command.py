@@ -22,18 +22,18 @@ import draccus
 import numpy as np
 
 from pipeline.checkpoints import seed_paths
-from pipeline.meta_test import Demos, record_demos, run_meta_test
+from pipeline.meta_test import (
+    Demos,
+    pad_episodes,
+    policy_act_fn,
+    protocol_seeds,
+    record_demos,
+    run_meta_test,
+)
+from pipeline.methods import BY_NAME, BY_POLICY_TYPE
 from pipeline.rollout import make_vector_env
-from pipeline.suites import ENV_TYPES, get_suite
+from pipeline.suites import get_suite, suite_names
 from policies.factory import PolicyLoadError, checkpoint_type, load_policy
-
-METHOD_OF_TYPE = {
-    "wtl_bc": "bc",
-    "wtl_mil": "mil",
-    "wtl_mil_maml": "mil_maml",
-    "wtl_trial": "wtl_trial",
-    "wtl_retrial": "wtl",
-}
 
 
 @dataclass
@@ -90,30 +90,31 @@ def load_eval_policies(cfg: EvalCommandConfig) -> tuple[str, dict[int, dict]]:
     if len(kinds) != 1:
         raise EvalInputError(f"--policy.path={cfg.policy.path}: mixed policy types {kinds}")
     policy_type = kinds.pop()
-    if policy_type not in METHOD_OF_TYPE:
+    if policy_type not in BY_POLICY_TYPE:
         raise EvalInputError(
             f"--policy.path={cfg.policy.path}: a {policy_type!r} checkpoint; `wtl eval` "
-            f"evaluates {sorted(METHOD_OF_TYPE)}"
+            f"evaluates {sorted(BY_POLICY_TYPE)}"
         )
-    method = METHOD_OF_TYPE[policy_type]
-    per_seed = {s: {method: load_policy(p, policy_type, cfg.device)} for s, p in main.items()}
-    if method == "wtl":
+    name = BY_POLICY_TYPE[policy_type].name
+    per_seed = {s: {name: load_policy(p, policy_type, cfg.device)} for s, p in main.items()}
+    needs = BY_POLICY_TYPE[policy_type].needs
+    if needs:
         trial = _policy_dirs(cfg.policy.trial_path, "--policy.trial_path (the WTL trial policy)")
         for seed in per_seed:
             path = trial.get(seed, trial[min(trial)])
             try:
-                per_seed[seed]["wtl_trial"] = load_policy(path, "wtl_trial", cfg.device)
+                per_seed[seed][needs] = load_policy(path, BY_NAME[needs].policy_type, cfg.device)
             except PolicyLoadError as err:
                 raise EvalInputError(f"--policy.trial_path: {err}") from None
     elif cfg.policy.trial_path:
         raise EvalInputError(
-            f"--policy.trial_path is only for a WTL re-trial policy; --policy.path is {method}"
+            f"--policy.trial_path is only for a WTL re-trial policy; --policy.path is {name}"
         )
-    return method, per_seed
+    return name, per_seed
 
 
 def _check_features(policies: dict[int, dict], demos: Demos, where: str) -> None:
-    state_dim = demos.states.shape[-1]
+    state_dim = demos.episodes.states.shape[-1]
     for seed, by_method in policies.items():
         for method, policy in by_method.items():
             if policy.config.state_dim != state_dim:
@@ -127,7 +128,7 @@ def make_demos(cfg: EvalCommandConfig, suite, envs) -> Demos:
     n = cfg.eval.n_episodes
     if cfg.demos.root:
         from pipeline.episode_bank import load_episode_bank
-        from pipeline.stages.evaluate import meta_test_demos
+        from pipeline.stages.meta_test_rollouts import conditioning_demos
 
         bank = load_episode_bank(Path(cfg.demos.root), extra=("task_id",))
         if bank.header.get("env_id") != suite.env_id:
@@ -135,26 +136,30 @@ def make_demos(cfg: EvalCommandConfig, suite, envs) -> Demos:
                 f"--demos.root={cfg.demos.root}: a dataset of {bank.header.get('env_id')}, "
                 f"not of --env.type={cfg.env.type} ({suite.env_id})"
             )
-        return meta_test_demos(bank, "meta_test", n)
+        return conditioning_demos(bank, "meta_test", n)
     rng = np.random.default_rng(cfg.seed)
     facts = [suite.sample_task(rng) for _ in range(n)]
     return record_demos(suite, envs, facts, np.arange(n), cfg.seed)
 
 
 def evaluate_policies(cfg: EvalCommandConfig) -> dict:
-    if cfg.env.type not in ENV_TYPES and cfg.env.type not in ENV_TYPES.values():
-        raise EvalInputError(f"--env.type={cfg.env.type}: unknown; known: {sorted(ENV_TYPES)}")
+    try:
+        suite = get_suite(cfg.env.type)
+    except ValueError:
+        raise EvalInputError(
+            f"--env.type={cfg.env.type}: unknown; known: {suite_names()}"
+        ) from None
     if cfg.eval.n_episodes < 1:
         raise EvalInputError("--eval.n_episodes must be at least 1")
-    suite = get_suite(cfg.env.type)
     method, policies = load_eval_policies(cfg)
     started = time.perf_counter()
     width = cfg.eval.batch_size or min(cfg.eval.n_episodes, 500)
     envs = make_vector_env(suite.env_id, width)
     demos = make_demos(cfg, suite, envs)
     _check_features(policies, demos, cfg.demos.root or f"--env.type={cfg.env.type}")
+    seeds = protocol_seeds(cfg.seed, demos.task_ids)
     results = {
-        seed: run_meta_test(suite, envs, demos, by_method, cfg.seed, include_expert=False)
+        seed: run_meta_test(suite, envs, demos, by_method, seeds, include_expert=False)
         for seed, by_method in policies.items()
     }
     envs.close()
@@ -217,20 +222,21 @@ def record_videos(cfg, suite, demos, policies, results, method, out: Path) -> di
     import gymnasium as gym
     from lerobot.utils.io_utils import write_video
 
-    from pipeline.meta_test import final_episode_seed, pad_episodes, policy_act_fn
-
     seed = min(policies)
     env = gym.make(suite.env_id, render_mode="rgb_array")
     video_dir = out / "videos"
     video_dir.mkdir(exist_ok=True)
-    trials = pad_episodes(results[seed].episodes["wtl_trial"]) if method == "wtl" else None
+    trials = None
+    if method == "wtl":
+        trials = pad_episodes(results[seed].episodes["wtl_trial"], suite.policy_view)
+    final_seeds = protocol_seeds(cfg.seed, demos.task_ids).final
     paths: dict[int, list] = {}
     for i in range(min(cfg.eval.videos, len(demos))):
-        act = policy_act_fn(policies[seed][method], demos, np.array([i]), trials, sample=False)
-        task = suite.task_from_facts(demos.facts[i])
-        obs, _ = env.reset(
-            seed=final_episode_seed(cfg.seed, demos.task_ids[i]), options={"task": task}
+        act = policy_act_fn(
+            policies[seed][method], demos.episodes, np.array([i]), trials, sample=False
         )
+        task = suite.task_from_facts(demos.facts[i])
+        obs, _ = env.reset(seed=final_seeds[i], options={"task": task})
         frames = [env.render()]
         for t in range(suite.max_steps):
             obs, _, terminated, truncated, _ = env.step(act(obs[None], t)[0])

@@ -33,10 +33,6 @@ def _images(bank: EpisodeBank) -> np.ndarray:
     return bank.images
 
 
-def _episode_images(bank: EpisodeBank, episodes: np.ndarray, config) -> np.ndarray | None:
-    return _images(bank)[episodes] if config.uses_images else None
-
-
 class ImitationSampler:
     """``target_steps``: imitation steps per target demo (Algorithm 3; default U, the
     context length). Fewer steps per task make a step cheaper for the same task diversity."""
@@ -63,16 +59,7 @@ class ImitationSampler:
         target_k = (cond_k + rng.integers(1, k, size=batch_tasks)) % k  # always a different demo
         cond, target = self.demos[tasks, cond_k], self.demos[tasks, target_k]
         batch = _target(self.bank, target, self.target_steps, rng, self.config)
-        batch.update(
-            demo_context(
-                self.config,
-                self.bank.states[cond],
-                self.bank.lengths[cond],
-                rng,
-                _episode_images(self.bank, cond, self.config),
-                self.bank.actions[cond],
-            )
-        )
+        batch.update(demo_context(self.config, self.bank.subset(cond), rng))
         batch["_cond_episode"], batch["_target_episode"] = cond, target
         return batch
 
@@ -108,23 +95,8 @@ class RetrialSampler:
         trials = self.trial_ids[pick]
         target = np.array([self.targets[i][rng.integers(len(self.targets[i]))] for i in pick])
         cond = self.trials.columns["cond_episode_index"][trials].astype(np.int64)
-        demo = self.demos.select(cond)
-        trial = self.trials.select(trials)
         batch = _target(self.demos, target, self.target_steps, rng, self.config)
-        batch.update(
-            demo_context(self.config, demo["states"], demo["lengths"], rng, demo["images"])
-        )
-        batch.update(
-            trial_context(
-                self.config,
-                trial["states"],
-                trial["actions"],
-                trial["rewards"],
-                trial["lengths"],
-                trial["success"],
-                rng,
-                images=trial["images"],
-            )
-        )
+        batch.update(demo_context(self.config, self.demos.subset(cond), rng))
+        batch.update(trial_context(self.config, self.trials.subset(trials), rng))
         batch["_cond_episode"], batch["_target_episode"] = cond, target
         return batch

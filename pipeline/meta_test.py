@@ -1,4 +1,4 @@
-"""The meta-test protocol (paper Algorithm 2), shared by the evaluate stage and `wtl eval`.
+"""The meta-test protocol (paper Algorithm 2), shared by the rollouts stage and `wtl eval`.
 
 For every task: one demonstration; WTL's trial with pi_I conditioned on it (actions sampled);
 then pi_II conditioned on the demo, the trial and its rewards. BC, MIL and the expert each run
@@ -11,42 +11,29 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 import torch
 
-from pipeline.episode_images import policy_view
+from env.observations import split_observation
 from pipeline.rollout import Episode, episode_seed, rollout_in_batches
 from pipeline.suites import Suite
 from policies.contextual.configuration_contextual import IMAGE_SHAPE
 from policies.contextual.context import demo_context, to_tensors, trial_context
+from policies.contextual.episodes import PaddedEpisodes
 from policies.contextual.modeling_contextual import ContextualPolicy
 
-# the rollouts datasets' `method` values (append only: stored indices must keep their meaning)
-METHODS = ("bc", "mil", "wtl_trial", "wtl", "expert", "mil_maml")
-PHASES = ("single", "trial", "retrial")
-PHASE_OF = {
-    "bc": "single",
-    "mil": "single",
-    "mil_maml": "single",
-    "expert": "single",
-    "wtl_trial": "trial",
-    "wtl": "retrial",
-}
+SINGLE_EPISODE_METHODS = ("bc", "mil", "mil_maml")  # one final episode, conditioned on the demo
 
 
 @dataclass
 class Demos:
-    """One conditioning demonstration per meta-test task (padded arrays)."""
+    """One conditioning demonstration per task, and which task and dataset episode it is."""
 
     facts: list[dict]
     task_ids: np.ndarray
-    states: np.ndarray
-    lengths: np.ndarray
     source_episodes: np.ndarray  # episode index in the demos dataset (-1: recorded on the fly)
-    images: np.ndarray | None = None  # (N, T, 3, 100, 100) camera views, for vision policies
-    actions: np.ndarray | None = None  # (N, T, A) the demos' actions (MAML adapts on them)
+    episodes: PaddedEpisodes
 
     def __len__(self) -> int:
         return len(self.task_ids)
@@ -55,12 +42,35 @@ class Demos:
         return Demos(
             [self.facts[i] for i in index],
             self.task_ids[index],
-            self.states[index],
-            self.lengths[index],
             self.source_episodes[index],
-            None if self.images is None else self.images[index],
-            None if self.actions is None else self.actions[index],
+            self.episodes.subset(index),
         )
+
+
+def demos_of(bank, tasks: Sequence, episodes: Sequence[int]) -> Demos:
+    """``tasks``' demonstrations ``episodes`` (episode indices of ``bank``, one per task)."""
+    index = np.asarray(episodes, dtype=np.int64)
+    return Demos(
+        [t.facts for t in tasks], np.array([t.task_id for t in tasks]), index, bank.subset(index)
+    )
+
+
+@dataclass(frozen=True)
+class ProtocolSeeds:
+    """Algorithm 2's reset seeds per task (final episodes, the trial) and the seed of pi_I's
+    action sampling."""
+
+    final: list[int]
+    trial: list[int]
+    actions: int
+
+
+def protocol_seeds(seed: int, task_ids: Sequence[int]) -> ProtocolSeeds:
+    return ProtocolSeeds(
+        [episode_seed(seed, int(t), 1) for t in task_ids],
+        [episode_seed(seed, int(t), 2) for t in task_ids],
+        seed,
+    )
 
 
 @dataclass
@@ -74,9 +84,11 @@ class MetaTestResult:
         return np.array([e.success for e in self.episodes[method]])
 
 
-def pad_episodes(episodes: Sequence[Episode]) -> dict[str, np.ndarray]:
-    """Episodes as padded arrays (states, actions, rewards, lengths, success, and the camera
-    views of image observations, else None)."""
+def pad_episodes(
+    episodes: Sequence[Episode], policy_view: Callable | None = None
+) -> PaddedEpisodes:
+    """Rolled-out episodes as padded arrays (the camera views of image observations through
+    the suite's ``policy_view``)."""
     lengths = np.array([e.length for e in episodes])
     horizon = int(lengths.max())
 
@@ -86,63 +98,35 @@ def pad_episodes(episodes: Sequence[Episode]) -> dict[str, np.ndarray]:
             out[i, : e.length] = get(e)
         return out
 
+    width = split_observation(episodes[0].observations)[0].shape[-1]
     images = None
-    if isinstance(episodes[0].observations, dict):
-        images = stack(lambda e: policy_view(e.observations["pixels"]), IMAGE_SHAPE, np.uint8)
-    return {
-        "images": images,
-        "states": stack(lambda e: observed_state(e.observations), (state_width(episodes[0]),)),
-        "actions": stack(lambda e: e.actions, episodes[0].actions.shape[1:]),
-        "rewards": stack(lambda e: e.rewards, ()),
-        "lengths": lengths,
-        "success": np.array([e.success for e in episodes]),
-    }
-
-
-def observed_state(observations: np.ndarray | dict) -> np.ndarray:
-    """The state part of (batched) observations: image observations carry the env's full
-    state beside the pixels, which is what datasets store as ``observation.state``."""
-    if isinstance(observations, dict):
-        return observations["environment_state"]
-    return observations
-
-
-def state_width(episode: Episode) -> int:
-    return observed_state(episode.observations).shape[-1]
-
-
-def final_episode_seed(seed: int, task_id: int) -> int:
-    """The reset seed of a task's final episode (BC, MIL, expert, WTL re-trial) in Algorithm 2."""
-    return episode_seed(seed, int(task_id), 1)
+    if split_observation(episodes[0].observations)[1] is not None:
+        images = stack(
+            lambda e: policy_view(split_observation(e.observations)[1]), IMAGE_SHAPE, np.uint8
+        )
+    return PaddedEpisodes(
+        states=stack(lambda e: split_observation(e.observations)[0], (width,)),
+        actions=stack(lambda e: e.actions, episodes[0].actions.shape[1:]),
+        rewards=stack(lambda e: e.rewards, ()),
+        lengths=lengths,
+        success=np.array([e.success for e in episodes]),
+        images=images,
+    )
 
 
 def policy_act_fn(
     policy: ContextualPolicy,
-    demos: Demos,
+    demos: PaddedEpisodes,
     index: np.ndarray,
-    trials: dict[str, np.ndarray] | None = None,
+    trials: PaddedEpisodes | None = None,
     sample: bool | None = None,
+    policy_view: Callable | None = None,
 ) -> Callable[[np.ndarray, int], np.ndarray]:
     """The batch policy for episodes ``index``: context embedded once, then one call a step."""
     config, device = policy.config, next(policy.parameters()).device
-    demo_images = None if demos.images is None else demos.images[index]
-    demo_actions = None if demos.actions is None else demos.actions[index]
-    inputs = demo_context(
-        config, demos.states[index], demos.lengths[index], None, demo_images, demo_actions
-    )
+    inputs = demo_context(config, demos.subset(index))
     if trials is not None:
-        inputs.update(
-            trial_context(
-                config,
-                trials["states"][index],
-                trials["actions"][index],
-                trials["rewards"][index],
-                trials["lengths"][index],
-                trials["success"][index],
-                None,
-                images=None if trials["images"] is None else trials["images"][index],
-            )
-        )
+        inputs.update(trial_context(config, trials.subset(index)))
     if not inputs:  # BC: no context
         context = torch.zeros(len(index), 0, device=device)
     else:
@@ -150,10 +134,11 @@ def policy_act_fn(
             context = policy.embed_context(to_tensors(inputs, device))
 
     def act(obs: np.ndarray | dict, _step: int) -> np.ndarray:
-        state = torch.as_tensor(observed_state(obs), dtype=torch.float32, device=device)
+        state, pixels = split_observation(obs)
+        state = torch.as_tensor(state, dtype=torch.float32, device=device)
         images = None
         if config.uses_images:
-            images = torch.as_tensor(policy_view(obs["pixels"]), device=device)
+            images = torch.as_tensor(policy_view(pixels), device=device)
         return policy.act(state, context, sample=sample, images=images).cpu().numpy()
 
     return act
@@ -164,44 +149,42 @@ def run_meta_test(
     envs,
     demos: Demos,
     policies: dict[str, ContextualPolicy],
-    seed: int,
+    seeds: ProtocolSeeds,
     include_expert: bool = True,
     on_batch: Callable[[int], None] | None = None,
+    trials: PaddedEpisodes | None = None,
 ) -> MetaTestResult:
-    """Algorithm 2 on every task of ``demos`` for the methods in ``policies``
-    (keys among bc, mil, mil_maml, wtl_trial, wtl; wtl needs wtl_trial)."""
-    if "wtl" in policies and "wtl_trial" not in policies:
-        raise ValueError("the re-trial policy (wtl) needs the trial policy (wtl_trial)")
+    """Algorithm 2 on every task of ``demos`` for the methods in ``policies`` (keys among bc,
+    mil, mil_maml, wtl_trial, wtl). The re-trial policy (wtl) re-tries after the trial policy's
+    trial, or after ``trials`` (e.g. the final pi_I's, for a pi_II snapshot)."""
+    if "wtl" in policies and "wtl_trial" not in policies and trials is None:
+        raise ValueError("the re-trial policy (wtl) needs the trial policy (wtl_trial) or trials")
     tasks = [suite.task_from_facts(f) for f in demos.facts]
-    final_seeds = [final_episode_seed(seed, t) for t in demos.task_ids]
-    trial_seeds = [episode_seed(seed, int(t), 2) for t in demos.task_ids]
     result = MetaTestResult()
-    torch.manual_seed(seed)
+    torch.manual_seed(seeds.actions)
 
-    def run(method: str, make_act, seeds: list[int]) -> None:
+    def run(method: str, make_act, reset_seeds: list[int]) -> None:
         result.episodes[method] = rollout_in_batches(
-            envs, make_act, tasks, seeds, suite.max_steps, on_batch, suite.info_keys
+            envs, make_act, tasks, reset_seeds, suite.max_steps, on_batch, suite.info_keys
+        )
+
+    def act_fn(policy, trial_episodes=None):
+        return lambda index: policy_act_fn(
+            policy, demos.episodes, index, trial_episodes, policy_view=suite.policy_view
         )
 
     if include_expert:
-        expert = suite.make_expert(seed)
-        run("expert", lambda index: expert.batch_policy([tasks[i] for i in index]), final_seeds)
-    for method in ("bc", "mil", "mil_maml"):
+        expert = suite.make_expert(seeds.actions)
+        run("expert", lambda index: expert.batch_policy([tasks[i] for i in index]), seeds.final)
+    for method in SINGLE_EPISODE_METHODS:
         if method in policies:
-            run(
-                method,
-                lambda index, p=policies[method]: policy_act_fn(p, demos, index),
-                final_seeds,
-            )
+            run(method, act_fn(policies[method]), seeds.final)
     if "wtl_trial" in policies:
-        run(
-            "wtl_trial",
-            lambda index: policy_act_fn(policies["wtl_trial"], demos, index),
-            trial_seeds,
-        )
+        run("wtl_trial", act_fn(policies["wtl_trial"]), seeds.trial)
     if "wtl" in policies:
-        trials = pad_episodes(result.episodes["wtl_trial"])
-        run("wtl", lambda index: policy_act_fn(policies["wtl"], demos, index, trials), final_seeds)
+        if trials is None:
+            trials = pad_episodes(result.episodes["wtl_trial"], suite.policy_view)
+        run("wtl", act_fn(policies["wtl"], trials), seeds.final)
     return result
 
 
@@ -217,37 +200,5 @@ def record_demos(suite: Suite, envs, facts: list[dict], task_ids: np.ndarray, se
         suite.max_steps,
         info_keys=suite.info_keys,
     )
-    padded = pad_episodes(episodes)
-    return Demos(
-        list(facts),
-        np.asarray(task_ids),
-        padded["states"],
-        padded["lengths"],
-        np.full(len(tasks), -1),
-        padded["images"],
-        padded["actions"],
-    )
-
-
-def mean_ci95(values: np.ndarray) -> tuple[float, tuple[float, float]]:
-    """Mean and a normal-approximation 95% interval (1.96 standard errors)."""
-    values = np.asarray(values, dtype=np.float64)
-    mean = float(values.mean())
-    if len(values) < 2:
-        return mean, (mean, mean)
-    half = 1.96 * float(values.std(ddof=1)) / np.sqrt(len(values))
-    return mean, (mean - half, mean + half)
-
-
-def summary(values: np.ndarray, metric: str, n_tasks: int, n_seeds: int, **extra: Any) -> dict:
-    mean, (lo, hi) = mean_ci95(values)
-    if metric == "success_rate":  # a rate's interval stays within [0, 1]
-        lo, hi = max(lo, 0.0), min(hi, 1.0)
-    return {
-        "metric": metric,
-        "mean": mean,
-        "ci95": [lo, hi],
-        "n_tasks": n_tasks,
-        "n_seeds": n_seeds,
-        **extra,
-    }
+    padded = pad_episodes(episodes, suite.policy_view)
+    return Demos(list(facts), np.asarray(task_ids), np.full(len(tasks), -1), padded)

@@ -9,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from pipeline.results import LABELS  # noqa: E402
+from pipeline.methods import label, order  # noqa: E402
 
 
 def learning_curve_plot(curve: dict, final: dict, metric: str, path: Path, title: str) -> Path:
@@ -22,7 +22,7 @@ def learning_curve_plot(curve: dict, final: dict, metric: str, path: Path, title
         mean = [points[s]["mean"] for s in points]
         lo = [points[s]["ci95"][0] for s in points]
         hi = [points[s]["ci95"][1] for s in points]
-        (line,) = ax.plot(steps, mean, marker="o", ms=3, label=LABELS.get(method, method))
+        (line,) = ax.plot(steps, mean, marker="o", ms=3, label=label(method))
         ax.fill_between(steps, lo, hi, color=line.get_color(), alpha=0.2)
     if "expert" in final:
         ax.axhline(final["expert"]["mean"], color="k", ls="--", lw=1, label="expert")
@@ -41,7 +41,8 @@ def group_bars_plot(table: dict, group_name: str, path: Path, title: str) -> Pat
     """Like the paper's Figure 6: grouped bars (overall, then per group), 95% error bars."""
     import numpy as np
 
-    methods = [m for m in ("bc", "mil", "mil_maml", "wtl", "expert") if m in table]
+    # the final policies of each method (pi_I's trial is part of WTL, not a row of its own)
+    methods = sorted((m for m in table if m != "wtl_trial"), key=order)
     groups = sorted(table[methods[0]].get(f"per_{group_name}", {}))
     columns = ["overall", *groups]
     width = 0.8 / len(methods)
@@ -51,7 +52,7 @@ def group_bars_plot(table: dict, group_name: str, path: Path, title: str) -> Pat
         mean = np.array([r["mean"] for r in rows])
         err = np.array([[r["mean"] - r["ci95"][0], r["ci95"][1] - r["mean"]] for r in rows]).T
         x = np.arange(len(columns)) + (i - (len(methods) - 1) / 2) * width
-        ax.bar(x, mean, width, yerr=err, capsize=2, label=LABELS.get(method, method))
+        ax.bar(x, mean, width, yerr=err, capsize=2, label=label(method))
     ax.set_xticks(np.arange(len(columns)), [c.replace("_", " ") for c in columns])
     ax.set_ylabel("success rate")
     ax.set_ylim(0, 1.05)
@@ -72,9 +73,9 @@ def trial_budget_plot(row: dict, path: Path, title: str) -> Path:
     trials = [p["trials"] for p in points]
     mean = [p["mean"] for p in points]
     err = [[p["mean"] - p["ci95"][0] for p in points], [p["ci95"][1] - p["mean"] for p in points]]
-    ax.errorbar(trials, mean, yerr=err, marker="o", ms=4, capsize=3, label=LABELS["bc_sac"])
+    ax.errorbar(trials, mean, yerr=err, marker="o", ms=4, capsize=3, label=label("bc_sac"))
     wtl = row["wtl_one_trial"]
-    ax.axhline(wtl["mean"], color="C3", lw=1.5, label=f"{LABELS['wtl']}, 1 trial")
+    ax.axhline(wtl["mean"], color="C3", lw=1.5, label=f"{label('wtl')}, 1 trial")
     ax.axhspan(*wtl["ci95"], color="C3", alpha=0.15)
     start = next((p for p in row["per_budget"] if p["trials"] == 0), None)
     if start is not None:

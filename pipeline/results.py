@@ -1,4 +1,4 @@
-"""Reading and printing the results files the evaluate stages write."""
+"""The results files the scoring stages write: their naming, merging and printing."""
 
 from __future__ import annotations
 
@@ -7,23 +7,23 @@ from pathlib import Path
 
 from pipeline.config import PipelineConfig
 from pipeline.lineage import complete_versions, is_complete, version_dir
+from pipeline.methods import label, order
 
 RESULTS_FILE = "wtl_results.json"
-SECTIONS = ("curves", "outcome_matrices")  # per-suite extras beside the method tables
-ORDER = ("bc", "mil", "mil_maml", "wtl_trial", "wtl", "bc_sac", "expert")
-LABELS = {
-    "bc": "BC",
-    "mil": "MIL",
-    "mil_maml": "MIL (MAML)",
-    "wtl_trial": "WTL trial (Phase I)",
-    "wtl": "WTL (Phase II)",
-    "bc_sac": "BC + SAC",
-    "expert": "expert",
-}
+# per-suite sections beside the method tables
+SECTIONS = ("differences", "curves", "outcome_matrices")
+
+
+def results_key(suite, vision: bool = False) -> str:
+    """A suite's key in results files: its name, and for suites with a camera whether the
+    policies saw it (``gripper_state`` / ``gripper_vision``)."""
+    if not suite.has_camera:
+        return suite.name
+    return f"{suite.name}_{'vision' if vision else 'state'}"
 
 
 def collect_results(config: PipelineConfig, out: Path, notes: list[str] | None = None) -> dict:
-    """Merge the results files of the evaluate-type stages of ``config``.
+    """Merge the results files of the results-writing stages of ``config``.
 
     Uses each stage's current version; where that is not materialised but an older version
     is, uses the newest one and adds a line saying so to ``notes``.
@@ -60,23 +60,53 @@ def format_table(results: dict) -> str:
     for suite, methods in results.items():
         if suite in SECTIONS:
             continue
-        metric = next(iter(methods.values()))["metric"]
-        lines.append(f"{suite}: meta-test {metric} (mean, 95% CI over tasks x seeds)")
-        lines.append(f"  {'method':<22}{'mean':>10}  {'95% CI':<22}{'tasks':>6}{'seeds':>6}")
-        for method in sorted(methods, key=lambda m: ORDER.index(m) if m in ORDER else 99):
+        first = next(iter(methods.values()))
+        metric = first["metric"]
+        group_key = next((k for k in first if k.startswith("per_") and k != "per_seed"), None)
+        groups = sorted(first.get(group_key, {})) if group_key else []
+        lines.append(
+            f"{suite}: {metric} (mean, 95% CI: bootstrap over tasks x seeds)"
+            + (f"; then per {group_key[4:]}" if groups else "")
+        )
+        head = f"  {'method':<22}{'mean':>9}  {'95% CI':<18}{'tasks':>6}{'seeds':>6}"
+        lines.append(head + "".join(f"{g[:12]:>13}" for g in groups))
+        for method in sorted(methods, key=order):
             row = methods[method]
             lo, hi = row["ci95"]
-            ci = f"[{lo:.3f}, {hi:.3f}]"
-            label = LABELS.get(method, method)
+            name = label(method)
             if "trials" in row:  # a trial budget's success (BC + SAC)
-                label = f"{label}, {row['trials']} trials"
+                name = f"{name}, {row['trials']} trials"
+            per = row.get(group_key, {}) if group_key else {}
             lines.append(
-                f"  {label:<22}{row['mean']:>10.3f}  {ci:<22}{row['n_tasks']:>6}{row['n_seeds']:>6}"
+                f"  {name:<22}{row['mean']:>9.3f}  {f'[{lo:.3f}, {hi:.3f}]':<18}"
+                f"{row['n_tasks']:>6}{row['n_seeds']:>6}"
+                + "".join(f"{per[g]['mean']:>13.3f}" if g in per else f"{'':>13}" for g in groups)
             )
+        lines += format_differences(suite, results.get("differences", {}).get(suite, {}))
         lines += format_trial_budgets(suite, methods.get("bc_sac")) + [""]
     for suite, matrix in results.get("outcome_matrices", {}).items():
         lines += format_matrix(suite, matrix) + [""]
     return "\n".join(lines).rstrip()
+
+
+def format_differences(suite: str, diffs: dict) -> list[str]:
+    """Paired differences on the same tasks and seeds; a claim where the interval excludes 0."""
+    if not diffs:
+        return []
+    lines = [f"{suite}: paired differences (same tasks and seeds; bootstrap 95% CI)"]
+    for name, row in diffs.items():
+        a, b = name.split("-")
+        lo, hi = row["ci95"]
+        verdict = (
+            f"{label(a)} {'>' if lo > 0 else '<'} {label(b)}"
+            if row["excludes_zero"]
+            else ("no difference claimed (the interval includes 0)")
+        )
+        lines.append(
+            f"  {label(a) + ' - ' + label(b):<34}{row['mean']:>+9.3f}  "
+            f"{f'[{lo:+.3f}, {hi:+.3f}]':<20}{verdict}"
+        )
+    return lines
 
 
 def format_matrix(suite: str, matrix: dict) -> list[str]:
@@ -85,8 +115,8 @@ def format_matrix(suite: str, matrix: dict) -> list[str]:
     width = max(len(label) for label in labels) + 2
     lines = [f"{suite}: WTL outcome matrix, rows = {matrix['rows']}, columns = {matrix['columns']}"]
     lines.append("  " + " " * width + "".join(f"{label:>{width}}" for label in labels))
-    for label, row in zip(labels, counts, strict=True):
-        lines.append(f"  {label:<{width}}" + "".join(f"{c:>{width}}" for c in row))
+    for name, row in zip(labels, counts, strict=True):
+        lines.append(f"  {name:<{width}}" + "".join(f"{c:>{width}}" for c in row))
     return lines
 
 

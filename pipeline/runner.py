@@ -41,7 +41,6 @@ class StageContext:
     version: str
     output: Path  # a temporary dir; moved into place only after the function returns
     inputs: dict[str, Path]  # input role -> finished upstream output
-    input_versions: dict[str, str]
     lineage: dict[str, Any]
     quiet: bool = False
     _bars: list = field(default_factory=list)
@@ -200,7 +199,7 @@ def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool
         "preset": config.preset,
         "output": spec.output,
     }
-    ctx = StageContext(name, facts["version"], tmp, inputs, facts["inputs"], lineage, quiet)
+    ctx = StageContext(name, facts["version"], tmp, inputs, lineage, quiet)
     started = time.perf_counter()
     try:
         registered.fn(registered.params_type(**spec.params), ctx)

@@ -24,26 +24,34 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.lerobot_io import read_columns
+from pipeline.episode_bank import EpisodeBank, load_episode_bank
 from pipeline.lineage import read_lineage
 from pipeline.suites import get_suite
-from pipeline.tasks import read_tasks
 
 FALLBACK_LABELS = ("failure", "success")
 SCALARS = ("next.reward", "next.done", "next.success")
+EPISODE_COLUMNS = (
+    "task_id",
+    "method",
+    "phase",
+    "policy_seed",
+    "snapshot_step",
+    "outcome",
+    "cond_episode_index",
+    "trial_episode_index",
+    "family",
+    "task_type",
+)
 
 
 @dataclass
 class DatasetView:
-    """What a recording needs from a dataset root, read once."""
+    """What a recording needs from a dataset root: its episodes (``EpisodeBank``, the one
+    reader of our datasets) and its LeRobot info."""
 
     root: Path
     info: dict
-    header: dict
-    tasks: dict[int, object]
-    columns: dict[str, np.ndarray]
-    starts: np.ndarray  # first row of each episode
-    ends: np.ndarray  # one past the last row
+    bank: EpisodeBank
 
     @classmethod
     def open(cls, root: Path) -> DatasetView:
@@ -52,26 +60,16 @@ class DatasetView:
         if not info_path.is_file():
             raise FileNotFoundError(f"{root}: not a LeRobot dataset (no meta/info.json)")
         info = json.loads(info_path.read_text())
-        header, tasks = read_tasks(root)
-        wanted = ["episode_index", "frame_index", "timestamp", "observation.state", "action"]
-        optional = [
-            *SCALARS,
-            "task_id",
-            "method",
-            "phase",
-            "policy_seed",
-            "outcome",
-            "cond_episode_index",
-            "trial_episode_index",
-            "family",
-            "task_type",
-        ]
-        keys = wanted + [k for k in optional if k in info["features"]]
-        columns = read_columns(root, keys)
-        episode = columns["episode_index"]
-        starts = np.flatnonzero(np.r_[True, episode[1:] != episode[:-1]])
-        ends = np.r_[starts[1:], len(episode)]
-        return cls(root, info, header, {t.task_id: t for t in tasks}, columns, starts, ends)
+        extra = tuple(k for k in EPISODE_COLUMNS if k in info["features"])
+        return cls(root, info, load_episode_bank(root, extra))
+
+    @property
+    def header(self) -> dict:
+        return self.bank.header
+
+    @cached_property
+    def tasks(self) -> dict[int, object]:
+        return {t.task_id: t for t in self.bank.tasks}
 
     @cached_property
     def suite(self):
@@ -83,23 +81,26 @@ class DatasetView:
 
     @property
     def num_episodes(self) -> int:
-        return len(self.starts)
+        return self.bank.num_episodes
 
-    def rows(self, episode: int) -> slice:
+    def length(self, episode: int) -> int:
         if not 0 <= episode < self.num_episodes:
             raise ValueError(
                 f"{self.root}: episode {episode} out of range 0..{self.num_episodes - 1}"
             )
-        return slice(int(self.starts[episode]), int(self.ends[episode]))
+        return int(self.bank.lengths[episode])
 
     def value(self, key: str, episode: int):
-        return self.columns[key][self.starts[episode]]
+        return self.bank.columns[key][episode]
+
+    def has(self, key: str) -> bool:
+        return key in self.bank.columns
 
     def names(self, key: str) -> list[str] | None:
         return self.info["features"][key].get("names")
 
     def labels(self) -> tuple[str, ...]:
-        if "outcome" in self.columns and self.suite.outcome_labels:
+        if self.has("outcome") and self.suite.outcome_labels:
             return tuple(self.suite.outcome_labels)
         return FALLBACK_LABELS
 
@@ -107,15 +108,10 @@ class DatasetView:
         labels = self.labels()
         if labels is not FALLBACK_LABELS:
             return labels[int(self.value("outcome", episode))]
-        success = self.columns["next.success"][self.rows(episode)]
-        return FALLBACK_LABELS[int(bool(np.any(success)))]
+        return FALLBACK_LABELS[int(bool(self.bank.success[episode]))]
 
     def describe(self, episode: int) -> str:
-        task = (
-            self.tasks.get(int(self.value("task_id", episode)))
-            if "task_id" in self.columns
-            else None
-        )
+        task = self.tasks.get(int(self.value("task_id", episode))) if self.has("task_id") else None
         lines = [f"**episode {episode}** of `{self.root}`"]
         if task is not None:
             lines += [
@@ -124,6 +120,19 @@ class DatasetView:
             ]
         lines.append(f"outcome: **{self.label(episode)}**")
         return "\n\n".join(lines)
+
+    def steps(self, episode: int) -> dict[str, np.ndarray]:
+        """One episode's per-step arrays: state, action and the scalar signals."""
+        n, bank = self.length(episode), self.bank
+        done = np.zeros(n, dtype=bool)
+        done[-1] = True
+        return {
+            "observation.state": bank.states[episode, :n],
+            "action": bank.actions[episode, :n],
+            "next.reward": bank.rewards[episode, :n],
+            "next.done": done,
+            "next.success": bank.step_success[episode, :n],
+        }
 
 
 def _images(view: DatasetView, episode: int) -> dict[str, np.ndarray]:
@@ -134,8 +143,8 @@ def _images(view: DatasetView, episode: int) -> dict[str, np.ndarray]:
 
     dataset = load_dataset(view.root)
     frames: dict[str, list] = {k: [] for k in view.camera_keys}
-    rows = view.rows(episode)
-    for index in range(rows.start, rows.stop):
+    start = int(np.sum(view.bank.lengths[:episode]))
+    for index in range(start, start + view.length(episode)):
         item = dataset[index]
         for key in view.camera_keys:
             frames[key].append((item[key].permute(1, 2, 0).numpy() * 255).astype(np.uint8))
@@ -146,24 +155,24 @@ def log_episode(rec, view: DatasetView, episode: int, prefix: str = "") -> None:
     """One episode's frames under ``prefix`` (lerobot-dataset-viz's entity names below it)."""
     import rerun as rr
 
-    rows, path = view.rows(episode), (lambda name: f"{prefix}{name}")
+    steps, path = view.steps(episode), (lambda name: f"{prefix}{name}")
     images = _images(view, episode)
-    sketch = view.suite.scene_sketch(view.columns["observation.state"][rows])
+    sketch = view.suite.scene_sketch(steps["observation.state"])
     rec.log(
         path("episode"),
         rr.TextDocument(view.describe(episode), media_type=rr.MediaType.MARKDOWN),
         static=True,
     )
-    for t in range(rows.stop - rows.start):
-        rec.set_time("frame_index", sequence=int(view.columns["frame_index"][rows.start + t]))
-        rec.set_time("timestamp", timestamp=float(view.columns["timestamp"][rows.start + t]))
+    fps = view.info["fps"]
+    for t in range(view.length(episode)):
+        rec.set_time("frame_index", sequence=t)
+        rec.set_time("timestamp", timestamp=t / fps)  # LeRobot's timestamp: frame_index / fps
         for key, frames in images.items():
             rec.log(path(key), rr.Image(frames[t]))
-        rec.log(path("action"), rr.Scalars(view.columns["action"][rows.start + t]))
-        rec.log(path("state"), rr.Scalars(view.columns["observation.state"][rows.start + t]))
+        rec.log(path("action"), rr.Scalars(steps["action"][t]))
+        rec.log(path("state"), rr.Scalars(steps["observation.state"][t]))
         for key in SCALARS:
-            if key in view.columns:
-                rec.log(path(key), rr.Scalars(float(view.columns[key][rows.start + t])))
+            rec.log(path(key), rr.Scalars(float(steps[key][t])))
         for name, points in sketch.items():
             rec.log(
                 path(f"scene/{name}"),
@@ -228,15 +237,17 @@ def is_evaluation(view: DatasetView) -> bool:
 
 
 def trial_pairs(view: DatasetView) -> list[tuple[int, int]]:
-    """(trial episode, re-trial episode) pairs of WTL in an evaluation dataset."""
+    """(trial episode, re-trial episode) pairs of WTL's meta-test episodes (the final
+    checkpoints', not the learning curve's) in an evaluation dataset."""
     if not is_evaluation(view):
         raise ValueError(
             f"{view.root}: not an evaluation-rollouts dataset (kind {view.header.get('kind')!r})"
         )
     retrial = view.header["methods"].index("wtl")
+    final = view.bank.columns["snapshot_step"] == -1 if view.has("snapshot_step") else None
     pairs = []
     for e in range(view.num_episodes):
-        if int(view.value("method", e)) == retrial:
+        if int(view.value("method", e)) == retrial and (final is None or final[e]):
             pairs.append((int(view.value("trial_episode_index", e)), e))
     return pairs
 

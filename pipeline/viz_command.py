@@ -37,19 +37,33 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def resolve_target(target: str, args: argparse.Namespace) -> Path:
+    """A dataset directory, or a stage's current output; a scoring stage's output (results,
+    no dataset) stands for the rollouts dataset it scored."""
     path = Path(target)
-    if path.is_dir():
-        return path
-    from pipeline.config import load_config
-    from pipeline.runner import output_path
+    if not path.is_dir():
+        from pipeline.config import load_config
+        from pipeline.runner import output_path
 
-    config = load_config(args.config, args.preset)
-    if target not in config.stages:
-        raise FileNotFoundError(
-            f"wtl viz: {target!r} is neither a directory nor a stage of {args.config} "
-            f"(stages: {', '.join(config.stages)})"
-        )
-    return output_path(config, args.out, target)
+        config = load_config(args.config, args.preset)
+        if target not in config.stages:
+            raise FileNotFoundError(
+                f"wtl viz: {target!r} is neither a directory nor a stage of {args.config} "
+                f"(stages: {', '.join(config.stages)})"
+            )
+        path = output_path(config, args.out, target)
+    return scored_dataset(path)
+
+
+def scored_dataset(path: Path) -> Path:
+    """``path`` if it is a dataset, else the rollouts dataset its lineage names as input."""
+    from pipeline.lineage import read_lineage
+
+    if (path / "meta" / "info.json").is_file():
+        return path
+    rollouts = ((read_lineage(path) or {}).get("inputs") or {}).get("rollouts")
+    if rollouts is None:
+        return path  # DatasetView.open says what is wrong with it
+    return path.parent.parent / rollouts["stage"] / rollouts["version"]
 
 
 def build_recording(view, args: argparse.Namespace, rec) -> str:

@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import json
+from functools import cache
 from pathlib import Path
+
+from lerobot.configs import PreTrainedConfig
 
 from policies.bc.modeling_bc import BCPolicy
 from policies.contextual.configuration_contextual import (
@@ -21,14 +25,6 @@ from policies.wtl_trial.modeling_wtl_trial import WTLTrialPolicy
 POLICY_CLASSES: dict[str, type[ContextualPolicy]] = {
     cls.name: cls for cls in (BCPolicy, MILPolicy, MAMLMILPolicy, WTLTrialPolicy, WTLRetrialPolicy)
 }
-# short names used in stages.yaml and results
-METHOD_TYPES = {
-    "bc": "wtl_bc",
-    "mil": "wtl_mil",
-    "mil_maml": "wtl_mil_maml",
-    "wtl_trial": "wtl_trial",
-    "wtl": "wtl_retrial",
-}
 
 
 class PolicyLoadError(ValueError):
@@ -36,12 +32,20 @@ class PolicyLoadError(ValueError):
 
 
 def get_policy_class(policy_type: str) -> type[ContextualPolicy]:
-    policy_type = METHOD_TYPES.get(policy_type, policy_type)
     if policy_type not in POLICY_CLASSES:
         raise PolicyLoadError(
             f"unknown policy type {policy_type!r}; known: {sorted(POLICY_CLASSES)}"
         )
     return POLICY_CLASSES[policy_type]
+
+
+@cache
+def user_config_fields(policy_type: str) -> frozenset[str]:
+    """The config fields of a policy type that its own architecture defines (not LeRobot's
+    ``PreTrainedConfig`` fields such as device or features)."""
+    config_class = get_policy_class(policy_type).config_class
+    base = {f.name for f in dataclasses.fields(PreTrainedConfig)}
+    return frozenset(f.name for f in dataclasses.fields(config_class) if f.name not in base)
 
 
 def make_policy(
@@ -79,7 +83,6 @@ def load_policy(
     policy_type = checkpoint_type(path)
     if expected is not None:
         wanted = (expected,) if isinstance(expected, str) else expected
-        wanted = tuple(METHOD_TYPES.get(w, w) for w in wanted)
         if policy_type not in wanted:
             raise PolicyLoadError(
                 f"{path}: checkpoint of a {policy_type!r} policy, expected {' or '.join(wanted)}"

@@ -26,13 +26,14 @@ def smoke_demos(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def smoke_pipeline(tmp_path_factory):
-    """Every stage at the smoke preset (the default targets and BC + SAC), once per session."""
+    """The default targets (both suites' pipelines) at the smoke preset, once per session.
+    BC + SAC is not among them: its test runs it in the same outputs."""
     from pipeline.config import load_config
     from pipeline.runner import run
 
     out = tmp_path_factory.mktemp("pipeline")
     config = load_config(ROOT / "stages.yaml", "smoke")
-    paths = run(config, out, list(config.stages), quiet=True, log=lambda *_: None)
+    paths = run(config, out, quiet=True, log=lambda *_: None)
     return config, out, paths
 
 

@@ -14,7 +14,7 @@ ENV_ID = "wtl/Gripper-v0"
 def _bc(state_dim: int = 30):
     torch.manual_seed(0)
     return make_policy(
-        "bc",
+        "wtl_bc",
         state_dim,
         7,
         head="mdn",

@@ -21,8 +21,12 @@ LEROBOT_OVERALL = {
 @pytest.fixture(scope="module")
 def checkpoints(tmp_path_factory):
     root = tmp_path_factory.mktemp("ckpt")
-    for method in ("mil", "wtl_trial", "wtl"):
-        make_policy(method, 12, 2).save_pretrained(root / method)
+    for method, policy_type in (
+        ("mil", "wtl_mil"),
+        ("wtl_trial", "wtl_trial"),
+        ("wtl", "wtl_retrial"),
+    ):
+        make_policy(policy_type, 12, 2).save_pretrained(root / method)
     return root
 
 
@@ -89,7 +93,7 @@ def test_bad_input_is_a_clear_error(checkpoints, tmp_path, capsys, args, message
 
 def test_feature_mismatch_names_the_dataset(smoke_demos, tmp_path, capsys):
     _, _, demos_root = smoke_demos
-    make_policy("mil", 10, 2).save_pretrained(tmp_path / "small")
+    make_policy("wtl_mil", 10, 2).save_pretrained(tmp_path / "small")
     argv = [
         "eval",
         f"--policy.path={tmp_path / 'small'}",
@@ -103,7 +107,7 @@ def test_feature_mismatch_names_the_dataset(smoke_demos, tmp_path, capsys):
 
 
 def test_eval_adapts_the_maml_policy_on_each_tasks_demo(tmp_path):
-    make_policy("mil_maml", 12, 2, inner_lr=0.1).save_pretrained(tmp_path / "maml")
+    make_policy("wtl_mil_maml", 12, 2, inner_lr=0.1).save_pretrained(tmp_path / "maml")
     argv = [
         "eval",
         f"--policy.path={tmp_path / 'maml'}",

@@ -119,12 +119,12 @@ def _vision_policy_trains_and_acts_on(root, dataset):
     """The vision path end to end on real frames: the bank's policy views are the decoded
     video's frames, cropped and resized; a vision MIL takes a training step on them and acts
     in image-observation envs."""
+    from env.gripper.camera import policy_view
     from pipeline.episode_bank import load_episode_bank
-    from pipeline.episode_images import policy_view
     from pipeline.meta_batches import ImitationSampler
-    from pipeline.meta_test import run_meta_test
+    from pipeline.meta_test import protocol_seeds, run_meta_test
     from pipeline.rollout import image_observations, make_vector_env
-    from pipeline.stages.evaluate import meta_test_demos
+    from pipeline.stages.meta_test_rollouts import conditioning_demos
     from pipeline.suites import get_suite
     from policies.contextual.context import to_tensors
     from policies.factory import make_policy
@@ -137,7 +137,7 @@ def _vision_policy_trains_and_acts_on(root, dataset):
     assert diff.mean() < 2.0
     stats = json.loads((root / "meta" / "stats.json").read_text())
     policy = make_policy(
-        "mil",
+        "wtl_mil",
         25,
         7,
         stats,
@@ -157,9 +157,10 @@ def _vision_policy_trains_and_acts_on(root, dataset):
     assert policy.frame_encoder.net[0].weight.grad.abs().sum() > 0
     assert policy.episode_encoder.net[0].weight.grad.abs().sum() > 0
     suite = get_suite(bank.header["env_id"])
-    demos = meta_test_demos(bank, "meta_train", 2)
+    demos = conditioning_demos(bank, "meta_train", 2)
     envs = make_vector_env(suite.env_id, 2, **image_observations(True))
-    result = run_meta_test(suite, envs, demos, {"mil": policy.eval()}, 0, include_expert=False)
+    seeds = protocol_seeds(0, demos.task_ids)
+    result = run_meta_test(suite, envs, demos, {"mil": policy.eval()}, seeds, include_expert=False)
     envs.close()
     assert len(result.episodes["mil"]) == 2
     assert "pixels" in result.episodes["mil"][0].observations

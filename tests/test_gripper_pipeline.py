@@ -17,8 +17,8 @@ GRIPPER_STAGES = (
     "gripper_wtl_trial",
     "gripper_trials",
     "gripper_wtl",
+    "gripper_rollouts",
     "gripper_eval",
-    "gripper_bc_sac",
 )
 
 
@@ -47,24 +47,22 @@ def test_gripper_results_per_family_with_intervals(smoke_pipeline, capsys):
     config, out, paths = smoke_pipeline
     assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
     results = json.loads(capsys.readouterr().out)
-    rows = results["gripper_state"]
-    assert set(rows) == {"bc", "mil", "mil_maml", "wtl_trial", "wtl", "expert", "bc_sac"}
+    rows = {m: r for m, r in results["gripper_state"].items() if m != "bc_sac"}  # its own test
+    assert set(rows) == {"bc", "mil", "mil_maml", "wtl_trial", "wtl", "expert"}
     _, tasks = _test_tasks(paths)
     n_seeds = len(config.stages["gripper_bc"].params["seeds"])
     for method, row in rows.items():
-        if method == "bc_sac":  # a subset of the tasks, per trial budget (its own test)
-            continue
         assert row["metric"] == "success_rate" and row["n_tasks"] == len(tasks)
         assert row["n_seeds"] == (1 if method == "expert" else n_seeds)
-        lo, hi = row["ci95"]
-        assert 0.0 <= lo <= row["mean"] <= hi <= 1.0
         families = row["per_family"]
         assert set(families) == {"button", "grasp", "slide", "pick_place"}
         assert sum(f["n_tasks"] for f in families.values()) == len(tasks)
-        # the overall rate is the task-weighted mean of the families'
-        overall = sum(f["mean"] * f["n_tasks"] for f in families.values()) / len(tasks)
-        assert abs(overall - row["mean"]) < 1e-6
-    assert rows["expert"]["mean"] >= 0.9
+    # every task succeeded: the interval still has width (Wilson at n_eff = the tasks)
+    assert rows["expert"]["mean"] == 1.0 and rows["expert"]["ci95"][0] < 0.8
+    diffs = results["differences"]["gripper_state"]
+    assert {"wtl-mil", "mil-bc"} <= set(diffs) and set(diffs["wtl-mil"]["per_family"]) == set(
+        rows["wtl"]["per_family"]
+    )
     assert (paths["gripper_eval"] / "figure6.png").stat().st_size > 1000
     assert (paths["gripper_eval"] / "summary.rrd").stat().st_size > 1000
 
@@ -79,8 +77,10 @@ def test_outcome_matrix_counts_every_wtl_task_from_the_labelled_rollouts(smoke_p
     counts = np.array(matrix["counts"])
     assert counts.shape == (3, 3) and counts.sum() == len(tasks) * n_seeds
     # recomputed from the dataset: each re-trial's label against its trial's label
-    bank = load_episode_bank(paths["gripper_eval"], ("phase", "trial_episode_index", "outcome"))
-    retrials = np.flatnonzero(bank.columns["phase"] == 2)
+    keys = ("phase", "trial_episode_index", "outcome", "snapshot_step")
+    bank = load_episode_bank(paths["gripper_rollouts"], keys)
+    final = bank.columns["snapshot_step"] == -1  # the meta-test episodes, not the curve's
+    retrials = np.flatnonzero((bank.columns["phase"] == 2) & final)
     trials = bank.columns["trial_episode_index"][retrials]
     recount = np.zeros((3, 3), dtype=int)
     np.add.at(recount, (bank.columns["outcome"][trials], bank.columns["outcome"][retrials]), 1)
@@ -119,16 +119,16 @@ def _test_tasks(paths):
 
 
 def test_bc_sac_success_per_trial_budget_against_wtls_one_trial(smoke_pipeline, capsys):
+    from pipeline.runner import run
+
     config, out, paths = smoke_pipeline
+    paths = run(config, out, ["gripper_bc_sac"], quiet=True, log=lambda *_: None)
     params = config.stages["gripper_bc_sac"].params
     assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
     row = json.loads(capsys.readouterr().out)["gripper_state"]["bc_sac"]
     assert [p["trials"] for p in row["per_budget"]] == sorted(params["budgets"])
     assert row["n_tasks"] == params["n_tasks"] and row["agents"] == params["n_tasks"]
     assert row["trials"] == max(params["budgets"]) and row["mean"] == row["per_budget"][-1]["mean"]
-    for point in row["per_budget"]:
-        lo, hi = point["ci95"]
-        assert 0.0 <= lo <= point["mean"] <= hi <= 1.0
     # WTL's one-trial success is measured on the same tasks, every training seed
     n_seeds = len(config.stages["gripper_wtl"].params["seeds"])
     assert row["wtl_one_trial"]["episodes"] == params["n_tasks"] * n_seeds

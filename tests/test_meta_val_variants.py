@@ -1,4 +1,4 @@
-"""Choosing settings on meta_val: variants of the gripper pipeline as renamed stage copies."""
+"""Choosing settings on meta_val: variants of a pipeline as renamed stage copies."""
 
 import sys
 
@@ -10,60 +10,86 @@ from pipeline.config import load_config
 from pipeline.runner import stage_versions
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from gripper_meta_val import parse_variant, run_variants, variant_spec  # noqa: E402
-from gripper_val_sweep import sweep_variants  # noqa: E402
+from meta_val import Variant, parse_variant, run_variants, sweep_variants, variant_spec  # noqa: E402
 
 SPEC = yaml.safe_load((ROOT / "stages.yaml").read_text())
 
 
 def test_parse_variant_reads_nested_keys_and_yaml_values():
-    name, overrides = parse_variant(
+    variant = parse_variant(
         "mix:gripper_trials.trials_per_task=1,gripper_wtl.policy_config.trial_conv_demo=steps"
     )
-    assert name == "mix"
-    assert overrides == {
+    assert variant.name == "mix"
+    assert variant.overrides == {
         "gripper_trials": {"trials_per_task": 1},
         "gripper_wtl": {"policy_config": {"trial_conv_demo": "steps"}},
     }
-    assert parse_variant("base") == ("base", {})
+    assert parse_variant("base") == Variant("base", {})
     with pytest.raises(SystemExit, match="stage.key=value"):
         parse_variant("bad:gripper_trials=1")
 
 
 def test_a_variant_copies_what_it_changes_and_what_depends_on_it(tmp_path):
-    spec, evals = variant_spec(SPEC, [parse_variant("one:gripper_trials.trials_per_task=1")])
-    assert evals == ["gripper_eval__one"]
+    variant = parse_variant("one:gripper_trials.trials_per_task=1")
+    spec, scores = variant_spec(SPEC, "gripper_eval", [variant])
+    assert scores == ["gripper_eval__one"]
     copied = {name for name in spec["stages"] if name.endswith("__one")}
-    assert copied == {"gripper_trials__one", "gripper_wtl__one", "gripper_eval__one"}
+    assert copied == {
+        "gripper_trials__one",
+        "gripper_wtl__one",
+        "gripper_rollouts__one",
+        "gripper_eval__one",
+    }
     stages = spec["stages"]
     assert stages["gripper_trials__one"]["params"]["trials_per_task"] == 1
     assert stages["gripper_trials"]["params"]["trials_per_task"] == 2  # the original stays
     assert stages["gripper_wtl__one"]["deps"]["trials"] == "gripper_trials__one"
-    val = stages["gripper_eval__one"]
+    val = stages["gripper_rollouts__one"]
     assert val["params"]["split"] == "meta_val" and val["deps"]["wtl"] == "gripper_wtl__one"
     assert val["deps"]["mil"] == "gripper_mil"  # unchanged upstream is shared
+    assert stages["gripper_eval__one"]["deps"] == {"rollouts": "gripper_rollouts__one"}
     # nested overrides merge into the declared policy_config
     spec, _ = variant_spec(
-        SPEC, [parse_variant("s:gripper_wtl.policy_config.trial_conv_demo=steps")]
+        SPEC, "gripper_eval", [parse_variant("s:gripper_wtl.policy_config.trial_conv_demo=steps")]
     )
     config = spec["stages"]["gripper_wtl__s"]["params"]["policy_config"]
     assert config["trial_conv_demo"] == "steps" and config["trial_embedding"] == "temporal_conv"
     # the copies load, with presets, and leave every declared stage's version as it was
     path = tmp_path / "variants.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
-    for preset in ("default", "smoke"):
+    for preset in ("default", "smoke", "vision"):
         before = stage_versions(load_config(ROOT / "stages.yaml", preset))
         after = stage_versions(load_config(path, preset))
         assert all(after[name]["version"] == facts["version"] for name, facts in before.items())
     with pytest.raises(SystemExit, match="no stage named gripper_nope"):
-        variant_spec(SPEC, [("x", {"gripper_nope": {"lr": 1}})])
+        variant_spec(SPEC, "gripper_eval", [Variant("x", {"gripper_nope": {"lr": 1}})])
 
 
-def test_the_sweep_overrides_only_stages_not_already_at_the_setting():
-    [(name, overrides)] = sweep_variants(SPEC, [(10, 3e-3)])
-    assert name == "k10_lr0.003"
-    # pi_II is declared at lr 3e-3 with K 10: reused; the others train at 1e-3
-    assert set(overrides) == {"gripper_bc", "gripper_mil", "gripper_wtl_trial"}
+def test_a_variant_of_one_method_evaluates_and_copies_only_that_method():
+    """pi_I's setting: its meta_val rollouts bind pi_I alone, and neither its trials nor
+    pi_II are recomputed."""
+    variant = Variant("p", {"gripper_wtl_trial": {"lr": 0.01}}, ("wtl_trial",))
+    spec, _ = variant_spec(SPEC, "gripper_eval", [variant])
+    copied = {name for name in spec["stages"] if name.endswith("__p")}
+    assert copied == {"gripper_wtl_trial__p", "gripper_rollouts__p", "gripper_eval__p"}
+    deps = spec["stages"]["gripper_rollouts__p"]["deps"]
+    assert deps == {"demos": "gripper_demos", "wtl_trial": "gripper_wtl_trial__p"}
+    # pi_II's variants bring the trial policy they re-try after
+    spec, _ = variant_spec(SPEC, "gripper_eval", [Variant("w", {}, ("wtl",))])
+    assert set(spec["stages"]["gripper_rollouts__w"]["deps"]) == {"demos", "wtl", "wtl_trial"}
+
+
+def test_the_sweep_is_the_same_grid_for_every_method():
+    stages = ["gripper_bc", "gripper_wtl", "gripper_mil_maml"]
+    variants = sweep_variants(SPEC, stages, [10, 20], [1e-3, 3e-3])
+    by_stage = {s: [v for v in variants if v.name.startswith(s + "_")] for s in stages}
+    assert len(by_stage["gripper_bc"]) == len(by_stage["gripper_wtl"]) == 4  # K x lr
+    assert len(by_stage["gripper_mil_maml"]) == 2  # an MSE head: lrs only
+    # a setting the pipeline already has reuses its checkpoints (no override)
+    declared = next(v for v in by_stage["gripper_bc"] if v.name == "gripper_bc_lr0.001_k10")
+    assert declared.overrides == {} and declared.methods == ("bc",)
+    other = next(v for v in by_stage["gripper_bc"] if v.name == "gripper_bc_lr0.003_k20")
+    assert other.overrides == {"gripper_bc": {"lr": 3e-3, "policy_config": {"mdn_components": 20}}}
 
 
 def test_a_meta_val_evaluation_reuses_the_pipeline_and_scores_meta_val_tasks(
@@ -71,7 +97,9 @@ def test_a_meta_val_evaluation_reuses_the_pipeline_and_scores_meta_val_tasks(
 ):
     _, out, paths = smoke_pipeline
     monkeypatch.chdir(ROOT)
-    results = run_variants([("base", {})], str(ROOT / "stages.yaml"), "smoke", str(out))
+    results = run_variants(
+        [Variant("base")], "gripper_eval", str(ROOT / "stages.yaml"), "smoke", str(out)
+    )
     rows = results["base"]["gripper_state"]
     tasks = yaml.safe_load((paths["gripper_demos"] / "meta" / "wtl_tasks.json").read_text())
     n_val = sum(task["split"] == "meta_val" for task in tasks["tasks"])

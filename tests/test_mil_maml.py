@@ -22,7 +22,7 @@ def _toy_tasks(n, t, seed):
 
 def test_the_inner_step_changes_the_weights_and_lowers_the_demo_loss():
     torch.manual_seed(0)
-    policy = make_policy("mil_maml", 4, 2, STATS, inner_lr=0.05, two_head=False)
+    policy = make_policy("wtl_mil_maml", 4, 2, STATS, inner_lr=0.05, two_head=False)
     states, actions, _ = _toy_tasks(8, 20, 0)
     before = policy.initial_weights()
     adapted = policy.adapt(states, actions)
@@ -43,7 +43,7 @@ def test_the_inner_step_changes_the_weights_and_lowers_the_demo_loss():
     expanded = {n: w.expand(8, *w.shape) for n, w in before.items()}
     assert (demo_loss(adapted) < demo_loss(expanded)).all()
     # the inner gradient is clipped elementwise: the step is at most lr * clip
-    tiny = make_policy("mil_maml", 4, 2, STATS, inner_lr=1.0, inner_grad_clip=1e-3)
+    tiny = make_policy("wtl_mil_maml", 4, 2, STATS, inner_lr=1.0, inner_grad_clip=1e-3)
     moved = tiny.adapt(states * 100, actions * 100)
     for n, w in tiny.initial_weights().items():
         assert (moved[n] - w).abs().max() <= 1e-3 + 1e-6
@@ -51,7 +51,7 @@ def test_the_inner_step_changes_the_weights_and_lowers_the_demo_loss():
 
 def test_meta_training_learns_to_adapt_through_the_outer_loss():
     torch.manual_seed(0)
-    policy = make_policy("mil_maml", 4, 2, STATS, inner_lr=0.1, hidden_dims=[32])
+    policy = make_policy("wtl_mil_maml", 4, 2, STATS, inner_lr=0.1, hidden_dims=[32])
     optimizer = torch.optim.Adam(policy.parameters(), lr=3e-3)
     first = None
     for step in range(150):
@@ -75,13 +75,13 @@ def test_meta_training_learns_to_adapt_through_the_outer_loss():
 @pytest.mark.parametrize("head", ["mse", "mdn"])
 def test_adapted_policy_round_trips_through_save_and_load(tmp_path, head):
     torch.manual_seed(0)
-    policy = make_policy("mil_maml", 4, 2, STATS, head=head, relative_action_dims=[0])
+    policy = make_policy("wtl_mil_maml", 4, 2, STATS, head=head, relative_action_dims=[0])
     states, actions, _ = _toy_tasks(3, 20, 1)
     context = policy.embed_context({"demo.observation.state": states, "demo.action": actions})
     assert context.shape == (3, policy.context_dim)
     state = 0.1 * torch.randn(3, 4)
     policy.save_pretrained(tmp_path / "p")
-    loaded = load_policy(tmp_path / "p", "mil_maml")
+    loaded = load_policy(tmp_path / "p", "wtl_mil_maml")
     again = loaded.embed_context({"demo.observation.state": states, "demo.action": actions})
     torch.testing.assert_close(context, again)
     torch.testing.assert_close(policy.act(state, context), loaded.act(state, again))

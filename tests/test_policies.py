@@ -32,7 +32,7 @@ def _batch(b=4, t=40, seed=0):
     }
 
 
-@pytest.mark.parametrize("method", ["bc", "mil", "wtl_trial", "wtl"])
+@pytest.mark.parametrize("method", ["wtl_bc", "wtl_mil", "wtl_trial", "wtl_retrial"])
 def test_save_load_round_trip_gives_identical_outputs(tmp_path, method):
     policy = make_policy(method, 12, 2, STATS)
     batch = _batch()
@@ -52,11 +52,11 @@ def test_save_load_round_trip_gives_identical_outputs(tmp_path, method):
 
 
 def test_loading_the_wrong_type_or_a_non_checkpoint_is_a_clear_error(tmp_path):
-    make_policy("mil", 12, 2, STATS).save_pretrained(tmp_path / "mil")
+    make_policy("wtl_mil", 12, 2, STATS).save_pretrained(tmp_path / "mil")
     with pytest.raises(
         PolicyLoadError, match="checkpoint of a 'wtl_mil' policy, expected wtl_retrial"
     ):
-        load_policy(tmp_path / "mil", "wtl")
+        load_policy(tmp_path / "mil", "wtl_retrial")
     (tmp_path / "empty").mkdir()
     with pytest.raises(PolicyLoadError, match="not a policy checkpoint"):
         load_policy(tmp_path / "empty")
@@ -68,7 +68,7 @@ def test_trial_policy_samples_and_others_are_deterministic():
     trial = make_policy("wtl_trial", 12, 2, STATS)
     context = trial.embed_context(batch)
     assert not torch.equal(trial.act(state, context), trial.act(state, context))
-    mil = make_policy("mil", 12, 2, STATS)
+    mil = make_policy("wtl_mil", 12, 2, STATS)
     context = mil.embed_context(batch)
     assert torch.equal(mil.act(state, context), mil.act(state, context))
 
@@ -87,7 +87,7 @@ GRIPPER_RETRIAL = {  # the gripper pi_II: temporal-conv embeddings of demo and t
     ids=["mean", "temporal_conv", "temporal_conv_demo_steps"],
 )
 def test_retrial_action_depends_on_the_trial_and_its_rewards(overrides):
-    policy = make_policy("wtl", 12, 2, STATS, **overrides)
+    policy = make_policy("wtl_retrial", 12, 2, STATS, **overrides)
     batch = _batch()
     if overrides:  # Algorithm 3 episodes: 40 steps each
         batch = {k: v[:, :40] if v.dim() > 1 else v for k, v in batch.items()}
@@ -97,7 +97,7 @@ def test_retrial_action_depends_on_the_trial_and_its_rewards(overrides):
     base = policy.act(state, policy.embed_context(batch))
     flipped = dict(batch, **{"trial.reward": -1.0 - batch["trial.reward"]})
     assert not torch.allclose(base, policy.act(state, policy.embed_context(flipped)))
-    mil = make_policy("mil", 12, 2, STATS)
+    mil = make_policy("wtl_mil", 12, 2, STATS)
     assert torch.equal(mil.embed_context(batch), mil.embed_context(flipped))
 
 
@@ -105,7 +105,7 @@ def test_temporal_conv_trial_embedding_sees_success_and_demo_at_every_step():
     """The original code's re-trial embedding: the conv runs over [trial step, reward,
     success, demo embedding], so its output (not only the actor's success input) moves
     with the trial's success and with the demo."""
-    policy = make_policy("wtl", 12, 2, STATS, **GRIPPER_RETRIAL)
+    policy = make_policy("wtl_retrial", 12, 2, STATS, **GRIPPER_RETRIAL)
     g = torch.Generator().manual_seed(3)
     batch = {
         "demo.observation.state": torch.randn(4, 40, 12, generator=g),
@@ -129,7 +129,7 @@ def test_temporal_conv_trial_embedding_sees_success_and_demo_at_every_step():
 
 def test_relative_action_dims_predict_offsets_from_the_state():
     stats = dict(STATS, **{"action.relative_to_state": {"mean": [0.0, 0.1], "std": [0.1, 0.4]}})
-    policy = make_policy("mil", 12, 2, stats, relative_action_dims=[0])
+    policy = make_policy("wtl_mil", 12, 2, stats, relative_action_dims=[0])
     state, action = torch.randn(6, 12), torch.randn(6, 2)
     head = policy._head_action(action, state)
     # dim 0 is the offset from state dim 0, normalised by the offsets' stats
@@ -146,11 +146,11 @@ def test_relative_action_dims_predict_offsets_from_the_state():
     shift = policy.act(moved, context) - policy.act(state, context)
     torch.testing.assert_close(shift[:, 0], torch.full((6,), 0.5), atol=1e-4, rtol=0)
     with pytest.raises(ValueError, match="relative_action_dims"):
-        make_policy("mil", 12, 2, stats, relative_action_dims=[5])
+        make_policy("wtl_mil", 12, 2, stats, relative_action_dims=[5])
 
 
 def test_bc_ignores_the_demo():
-    policy = make_policy("bc", 12, 2, STATS)
+    policy = make_policy("wtl_bc", 12, 2, STATS)
     a, b = _batch(seed=1), _batch(seed=1)
     b["demo.observation.state"] = b["demo.observation.state"] + 5
     assert torch.equal(policy(a)[0], policy(b)[0])
@@ -207,7 +207,7 @@ def test_subsampling_keeps_first_and_last_and_sorts():
 def test_imitation_target_demo_differs_from_the_conditioning_demo(smoke_demos):
     _, _, root = smoke_demos
     bank = load_episode_bank(root, extra=("task_id",))
-    config = make_policy("mil", 12, 2, STATS).config
+    config = make_policy("wtl_mil", 12, 2, STATS).config
     sampler = ImitationSampler(bank, config)
     batch = sampler.sample(256, np.random.default_rng(0))
     cond, target = batch["_cond_episode"], batch["_target_episode"]
@@ -220,7 +220,7 @@ def test_imitation_target_demo_differs_from_the_conditioning_demo(smoke_demos):
         batch["demo.observation.state"][:, 0], bank.states[cond, bank.lengths[cond] - 1]
     )
     assert batch["observation.state"].shape == (256, 40, 12)
-    loss, _ = make_policy("mil", 12, 2, STATS)(to_tensors(batch, "cpu"))
+    loss, _ = make_policy("wtl_mil", 12, 2, STATS)(to_tensors(batch, "cpu"))
     assert torch.isfinite(loss)
 
 
@@ -230,7 +230,7 @@ def test_vision_policy_sees_the_image_and_only_its_state_dims():
         "action": {"mean": [0.0, 0.1], "std": [0.5, 0.4]},
     }
     policy = make_policy(
-        "mil",
+        "wtl_mil",
         12,
         2,
         stats,

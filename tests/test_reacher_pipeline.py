@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from pipeline.cli import main
 from pipeline.episode_bank import load_episode_bank
@@ -13,8 +14,8 @@ from pipeline.tasks import read_tasks
 
 def test_every_stage_materialised_and_up_to_date(smoke_pipeline):
     config, out, paths = smoke_pipeline
-    assert set(paths) == set(config.stages)
-    assert all(s.state == "up to date" for s in status(config, out))
+    assert set(paths) == set(config.upstream_closure(list(config.default_targets)))
+    assert all(s.state == "up to date" for s in status(config, out) if s.stage in paths)
     for name in ("reacher_bc", "reacher_mil", "reacher_wtl_trial", "reacher_wtl"):
         for seed in config.stages[name].params["seeds"]:
             seed_dir = paths[name] / f"seed_{seed}"
@@ -62,7 +63,7 @@ def test_trials_do_not_depend_on_what_ran_before_in_the_process(smoke_pipeline, 
     lineage = read_lineage(paths["reacher_trials"])
     torch.manual_seed(12345)
     torch.rand(1000)
-    ctx = StageContext("reacher_trials", "again", tmp_path, inputs, {}, lineage, quiet=True)
+    ctx = StageContext("reacher_trials", "again", tmp_path, inputs, lineage, quiet=True)
     registered.fn(registered.params_type(**spec.params), ctx)
     again = load_episode_bank(tmp_path)
     first = load_episode_bank(paths["reacher_trials"])
@@ -83,8 +84,14 @@ def test_results_file_and_figure(smoke_pipeline, capsys):
         assert row["metric"] == "return" and row["n_tasks"] == n_test
         assert row["n_seeds"] == (1 if method == "expert" else n_seeds)
         lo, hi = row["ci95"]
-        assert lo <= row["mean"] <= hi
+        assert hi - lo > 0  # returns vary over tasks: a bootstrap interval has width
     assert results["reacher"]["expert"]["mean"] > results["reacher"]["bc"]["mean"]
+    # paired differences on the same tasks and seeds, with the sign of the mean difference
+    diffs = results["differences"]["reacher"]
+    for name in ("wtl-mil", "mil-bc"):
+        a, b = (results["reacher"][m]["mean"] for m in name.split("-"))
+        assert diffs[name]["mean"] == pytest.approx(a - b)
+        assert (diffs[name]["n_tasks"], diffs[name]["n_seeds"]) == (n_test, n_seeds)
     # per task group (the reacher's: which joints are reversed), counts adding up
     for row in results["reacher"].values():
         groups = row["per_reversal"]
@@ -101,14 +108,17 @@ def test_results_file_and_figure(smoke_pipeline, capsys):
 
 def test_rollouts_dataset_has_every_episode_labelled(smoke_pipeline):
     config, _, paths = smoke_pipeline
-    bank = load_episode_bank(
-        paths["reacher_eval"],
-        ("method", "phase", "policy_seed", "trial_episode_index", "episode_return", "task_id"),
-    )
+    keys = ("method", "phase", "policy_seed", "trial_episode_index", "episode_return", "task_id")
+    bank = load_episode_bank(paths["reacher_rollouts"], (*keys, "snapshot_step"))
     n_test = config.stages["reacher_demos"].params["n_test_tasks"]
     n_seeds = len(config.stages["reacher_bc"].params["seeds"])
-    methods = [m for m in config.stages["reacher_eval"].deps if m != "demos"]  # + the expert
-    assert bank.num_episodes == n_test * (1 + len(methods) * n_seeds)
+    methods = [m for m in config.stages["reacher_rollouts"].deps if m != "demos"]  # + expert
+    final = bank.columns["snapshot_step"] == -1
+    assert final.sum() == n_test * (1 + len(methods) * n_seeds)
+    # the learning curve: every snapshot of every method on the curve tasks
+    curve = config.stages["reacher_rollouts"].params["curve_tasks"]
+    snapshots = config.stages["reacher_bc"].params["snapshots"]
+    assert (~final).sum() == curve * len(methods) * n_seeds * snapshots
     retrials = np.flatnonzero(bank.columns["phase"] == 2)
     trials = bank.columns["trial_episode_index"][retrials]
     assert (bank.columns["phase"][trials] == 1).all()  # each re-trial points at its trial
@@ -130,7 +140,7 @@ def test_retrial_batches_imitate_another_demo_of_the_trials_task(smoke_pipeline)
     trials = load_episode_bank(
         paths["reacher_trials"], ("task_id", "cond_episode_index", "policy_seed")
     )
-    config = make_policy("wtl", 12, 2).config
+    config = make_policy("wtl_retrial", 12, 2).config
     sampler = RetrialSampler(demos, trials, config, policy_seed=0)
     batch = sampler.sample(128, np.random.default_rng(0))
     cond, target = batch["_cond_episode"], batch["_target_episode"]

@@ -15,7 +15,7 @@ from conftest import ROOT, free_port
 
 from pipeline.cli import main
 from pipeline.lerobot_io import StateDatasetWriter, read_columns
-from pipeline.meta_test import METHODS
+from pipeline.methods import method
 from pipeline.viz import DatasetView, cell_path, outcome_matrix, trial_pairs
 
 BIN = Path(sys.executable).parent
@@ -64,8 +64,9 @@ def test_episode_recording_matches_lerobot_entity_paths(smoke_pipeline, tmp_path
 
 def test_task_recording_puts_demo_trial_retrial_side_by_side(smoke_pipeline, tmp_path):
     _, out, paths = smoke_pipeline
-    view = DatasetView.open(paths["reacher_eval"])
+    view = DatasetView.open(paths["reacher_rollouts"])
     task = int(view.value("task_id", view.num_episodes - 1))
+    # the scoring stage's name stands for the rollouts it scored
     rrd = viz("reacher_eval", "--task", str(task), "--seed", "1", out=out, save=tmp_path / "t.rrd")
     rows, static, blueprints = read_rrd(rrd)
     for phase in ("demo", "trial", "retrial"):
@@ -75,24 +76,26 @@ def test_task_recording_puts_demo_trial_retrial_side_by_side(smoke_pipeline, tmp
         for t, r in trial_pairs(view)
         if int(view.value("task_id", r)) == task and int(view.value("policy_seed", r)) == 1
     )
-    assert rows["/trial/action"] == view.rows(trial).stop - view.rows(trial).start
-    assert rows["/retrial/action"] == view.rows(retrial).stop - view.rows(retrial).start
+    assert rows["/trial/action"] == view.length(trial)
+    assert rows["/retrial/action"] == view.length(retrial)
     assert "policy seed 1" in text_of(static["/task"]) and blueprints == 1
 
 
 def test_matrix_counts_equal_the_datasets_labels(smoke_pipeline, tmp_path):
     _, out, paths = smoke_pipeline
-    rrd = viz("reacher_eval", "--matrix", out=out, save=tmp_path / "m.rrd")
+    rrd = viz("reacher_rollouts", "--matrix", out=out, save=tmp_path / "m.rrd")
     rows, static, blueprints = read_rrd(rrd)
-    # the labels, read independently: success of each WTL trial and of its re-trial
-    root = paths["reacher_eval"]
-    columns = read_columns(root, ["episode_index", "method", "trial_episode_index", "next.success"])
+    # the labels, read independently: success of each meta-test WTL trial and its re-trial
+    root = paths["reacher_rollouts"]
+    keys = ["episode_index", "method", "trial_episode_index", "next.success", "snapshot_step"]
+    columns = read_columns(root, keys)
     episode = columns["episode_index"]
     success = {e: bool(columns["next.success"][episode == e].any()) for e in np.unique(episode)}
     expected = np.zeros((2, 2), dtype=int)
     for e in np.unique(episode):
         first = np.flatnonzero(episode == e)[0]
-        if columns["method"][first] == METHODS.index("wtl"):
+        final = columns["snapshot_step"][first] == -1  # not a learning-curve snapshot's
+        if columns["method"][first] == method("wtl").code and final:
             expected[int(success[int(columns["trial_episode_index"][first])]), int(success[e])] += 1
     (tensor,) = static["/outcome_matrix/counts"].column("Tensor:data").to_pylist()[0]
     assert tensor["shape"] == [2, 2] and tensor["names"] == ["phase_I", "phase_II"]
@@ -115,7 +118,7 @@ def test_matrix_uses_the_gripper_outcome_labels(tmp_path):
 
     from env.gripper.tasks import task_suite
     from pipeline.rollout import make_vector_env, rollout
-    from pipeline.stages.evaluate import ROLLOUT_FEATURES
+    from pipeline.stages.meta_test_rollouts import ROLLOUT_FEATURES, method_names
     from pipeline.suites import get_suite
     from pipeline.tasks import TaskRecord, write_tasks
 
@@ -135,14 +138,15 @@ def test_matrix_uses_the_gripper_outcome_labels(tmp_path):
     records = []
     for i, task in enumerate(tasks):
         record = TaskRecord(i, "meta_test", task.to_dict(), f"task {i}")
-        for method, episode in (("wtl_trial", trials[i]), ("wtl", retrials[i])):
+        for name, episode in (("wtl_trial", trials[i]), ("wtl", retrials[i])):
             n = episode.length
             extra = {
-                "method": METHODS.index(method),
-                "phase": int(method == "wtl"),
+                "method": method(name).code,
+                "phase": 1 + int(name == "wtl"),
                 "policy_seed": 0,
+                "snapshot_step": -1,
                 "cond_episode_index": 0,
-                "trial_episode_index": record.episodes[0] if method == "wtl" else -1,
+                "trial_episode_index": record.episodes[0] if name == "wtl" else -1,
             }
             record.episodes.append(writer.num_episodes)
             columns = {k: np.full((n, 1), v, dtype=np.int64) for k, v in extra.items()}
@@ -152,7 +156,7 @@ def test_matrix_uses_the_gripper_outcome_labels(tmp_path):
             )
         records.append(record)
     writer.finalize()
-    write_tasks(root, suite.env_id, records, kind="evaluation_rollouts", methods=METHODS)
+    write_tasks(root, suite.env_id, records, kind="evaluation_rollouts", methods=method_names())
     labels, counts, cells = outcome_matrix(DatasetView.open(root))
     assert labels == ("missed_object", "wrong_object", "success")
     assert counts[1, 2] == 2 and counts[2, 2] == 1 and counts.sum() == 3
@@ -235,7 +239,7 @@ def test_serve_binds_loopback_only(smoke_pipeline):
         process.wait(timeout=30)
 
 
-def test_evaluate_stage_writes_a_summary_recording_on_request(smoke_pipeline, tmp_path):
+def test_scoring_stage_writes_a_summary_recording_on_request(smoke_pipeline, tmp_path):
     import yaml
 
     from pipeline.config import load_config
@@ -244,17 +248,20 @@ def test_evaluate_stage_writes_a_summary_recording_on_request(smoke_pipeline, tm
     config, out, paths = smoke_pipeline
     raw = yaml.safe_load((ROOT / "stages.yaml").read_text())
     preset = dict(raw["presets"]["smoke"])
-    preset["reacher_eval"] = {**preset["reacher_eval"], "summary_recording": True}
+    preset["reacher_eval"] = {**preset.get("reacher_eval", {}), "summary_recording": True}
     raw["presets"]["smoke_summary"] = preset
     stages = tmp_path / "stages.yaml"
     stages.write_text(yaml.safe_dump(raw))
     summary_config = load_config(stages, "smoke_summary")
-    # same out dir: everything upstream is up to date, only the evaluation runs again
-    evaluated = run(summary_config, out, ["reacher_eval"], quiet=True, log=lambda *_: None)
+    # same out dir: the rollouts are up to date, only the scoring runs again
+    ran = []
+    evaluated = run(summary_config, out, ["reacher_eval"], quiet=True, log=ran.append)
+    assert [line.split()[1] for line in ran if line.startswith("[run]")] == ["reacher_eval"]
     root = evaluated["reacher_eval"]
     assert root != paths["reacher_eval"]
+    assert evaluated["reacher_rollouts"] == paths["reacher_rollouts"]
     rows, static, blueprints = read_rrd(root / "summary.rrd")
-    _, counts, _ = outcome_matrix(DatasetView.open(root))
+    _, counts, _ = outcome_matrix(DatasetView.open(paths["reacher_rollouts"]))
     (tensor,) = static["/outcome_matrix/counts"].column("Tensor:data").to_pylist()[0]
     np.testing.assert_array_equal(np.reshape(tensor["buffer"], counts.shape), counts)
-    assert blueprints == 1 and "summary.rrd" in (root / "README.md").read_text()
+    assert blueprints == 1

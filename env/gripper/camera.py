@@ -7,10 +7,12 @@ centre at test time). Works on torch tensors, so it runs on the GPU with the pol
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 import torch.nn.functional as F
 
-FRAME_SIZE = (220, 300)  # height, width of the scene camera
+from env.gripper.observation import IMAGE_SIZE as FRAME_SIZE
+
 CROP_SIZE = (200, 280)
 POLICY_SIZE = (100, 100)
 
@@ -45,3 +47,18 @@ def crop_and_resize(frames: torch.Tensor, generator: torch.Generator | None = No
         crops, size=POLICY_SIZE, mode="bilinear", antialias=True, align_corners=False
     )
     return resized.reshape(*lead, 3, *POLICY_SIZE)
+
+
+CHUNK = 256  # frames resized per call (bounds the float32 working memory)
+
+
+def policy_view(frames: np.ndarray | torch.Tensor) -> np.ndarray:
+    """(N, H, W, 3) or (N, 3, H, W) uint8 camera frames -> (N, 3, 100, 100) uint8 centre crops."""
+    frames = torch.as_tensor(np.asarray(frames))
+    if frames.shape[-1] == 3:
+        frames = frames.permute(0, 3, 1, 2)
+    out = []
+    for start in range(0, len(frames), CHUNK):
+        view = crop_and_resize(frames[start : start + CHUNK])
+        out.append((view * 255.0).round().clamp(0, 255).to(torch.uint8).numpy())
+    return np.concatenate(out) if out else np.zeros((0, 3, *POLICY_SIZE), np.uint8)

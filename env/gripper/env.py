@@ -4,15 +4,9 @@ A free-floating two-finger gripper above a table with two kitchenware objects (o
 and a panel with a red and a blue button. The gripper follows a mocap target through a weld
 (Meta-World style); the action is the commanded pose, approached at most ``max_speed``.
 
-| Observation ("state", 25)         | index |
-| --------------------------------- | ----- |
-| gripper position (x, y, z)        | 0-2   |
-| gripper orientation (axis-angle)  | 3-5   |
-| finger opening (0 closed, 1 open) | 6     |
-| object 0 position, axis-angle     | 7-12  |
-| object 1 position, axis-angle     | 13-18 |
-| red button position               | 19-21 |
-| blue button position              | 22-24 |
+Observation ("state", 25): gripper position, axis-angle orientation and finger opening (7),
+both objects' positions and axis-angles (12), the red and blue buttons' positions (6); the
+named layout is ``env.gripper.observation``.
 
 ``obs_type="pixels_agent_pos"`` gives ``{"pixels": 220x300x3 uint8 from the scene camera,
 "agent_pos": the first 7 values, "environment_state": all 25}`` instead (LeRobot's gym env
@@ -40,21 +34,31 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 
+from env import GRIPPER_STEPS
 from env.gripper import outcomes
 from env.gripper.layout import Layout, gripper_start, original_layout, swapped_layout
 from env.gripper.objects import object_set
-from env.gripper.scene import EDGES, SCENE_XML, SceneIds, build_model
+from env.gripper.observation import (
+    AGENT_POS_DIM,
+    BUTTONS,
+    FINGERS,
+    HAND,
+    HAND_ROT,
+    IMAGE_SIZE,
+    OBJECT_POS,
+    OBJECT_ROT,
+    STATE_DIM,
+)
+from env.gripper.scene import EDGES, SCENE_XML, TABLE_INNER, SceneIds, build_model
 from env.gripper.tasks import GripperTask
 
-MAX_EPISODE_STEPS = 50
+MAX_EPISODE_STEPS = GRIPPER_STEPS
 FRAME_SKIP = 20
 CONTACT_EVERY = 4  # physics steps between contact reads (20 ms)
-STATE_DIM = 25
-AGENT_POS_DIM = 7
 ACT_DIM = 7
-IMAGE_SIZE = (220, 300)  # height, width of the scene camera
 FINGER_RANGE = 0.06  # finger joint travel (m)
-WORKSPACE = np.array([[-0.38, -0.28, 0.01], [0.38, 0.28, 0.3]])  # commanded position limits
+# commanded position limits: inside the rims, from just above the table to 0.3 m
+WORKSPACE = np.array([[-TABLE_INNER[0], -TABLE_INNER[1], 0.01], [*TABLE_INNER, 0.3]])
 OBS_TYPES = ("state", "pixels_agent_pos")
 
 
@@ -272,13 +276,13 @@ class GripperEnv(MujocoEnv):
         data, ids = self.data, self.ids
         obs = np.empty(STATE_DIM)
         g = ids.gripper_body
-        obs[0:3] = data.xpos[g]
-        obs[3:6] = axis_angle(data.xquat[g])
-        obs[6] = data.qpos[ids.finger_qpos[0]] / FINGER_RANGE
+        obs[HAND] = data.xpos[g]
+        obs[HAND_ROT] = axis_angle(data.xquat[g])
+        obs[FINGERS] = data.qpos[ids.finger_qpos[0]] / FINGER_RANGE
         for i, body in enumerate(ids.object_bodies):
-            obs[7 + 6 * i : 10 + 6 * i] = data.xpos[body]
-            obs[10 + 6 * i : 13 + 6 * i] = axis_angle(data.xquat[body])
-        obs[19:25] = data.xpos[ids.button_bodies].ravel()
+            obs[OBJECT_POS[i]] = data.xpos[body]
+            obs[OBJECT_ROT[i]] = axis_angle(data.xquat[body])
+        obs[BUTTONS] = data.xpos[ids.button_bodies].ravel()
         return obs
 
     def _get_obs(self):

@@ -19,23 +19,14 @@ import numpy as np
 
 from env.gripper.env import WORKSPACE
 from env.gripper.objects import KitchenObject, object_set
+from env.gripper.observation import parse_state
+from env.gripper.scene import TABLE_INNER
 from env.gripper.tasks import GripperTask, Target
+from env.observations import split_observation
 
 OPEN, CLOSED = 1.0, 0.0
 PUSH_HEIGHT = 0.015  # gripper height while pushing (fingertips 1 cm above the table)
-TABLE_INNER = (0.38, 0.28)  # the rims' inner faces, |x| and |y|
 PANEL_HALF = (0.1, 0.035)
-
-
-def parse_obs(obs: np.ndarray) -> dict[str, np.ndarray]:
-    return {
-        "hand": obs[0:3],
-        "hand_rot": obs[3:6],
-        "fingers": obs[6],
-        "objects": np.stack([obs[7:10], obs[13:16]]),
-        "object_rots": np.stack([obs[10:13], obs[16:19]]),
-        "buttons": obs[19:25].reshape(2, 3),
-    }
 
 
 def yaw_of(rotvec: np.ndarray) -> float:
@@ -94,14 +85,13 @@ class GripperExpert:
         tasks = [GripperTask.from_any(t) for t in tasks]
 
         def act(obs: np.ndarray | dict, _step: int) -> np.ndarray:
-            if isinstance(obs, dict):  # image observations carry the full state beside
-                obs = obs["environment_state"]
+            obs, _ = split_observation(obs)  # image observations carry the state beside
             return np.stack([self.act(o, t, s) for o, t, s in zip(obs, tasks, styles, strict=True)])
 
         return act
 
     def act(self, obs: np.ndarray, task: GripperTask, style: Style) -> np.ndarray:
-        parts = parse_obs(np.asarray(obs, dtype=np.float64))
+        parts = parse_state(np.asarray(obs, dtype=np.float64))
         target = task.target()
         objects = object_set(task.object_set).objects
         if task.family == "button":

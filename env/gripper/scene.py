@@ -16,11 +16,13 @@ import numpy as np
 
 from env.gripper.objects import KitchenObject, Part, object_set
 
-SCENE_XML = Path(__file__).parent / "assets" / "gripper_scene.xml"
+DATA_FILES = ("assets/gripper_scene.xml",)  # hashed into the code version of what imports this
+SCENE_XML = Path(__file__).parent / DATA_FILES[0]
 OBJECT_BODIES = ("object0", "object1")
 BUTTON_BODIES = ("button0", "button1")  # 0 = red, 1 = blue
 BUTTON_COLOURS = ("red", "blue")
 EDGES = ("near", "far", "left", "right")
+TABLE_INNER = (0.38, 0.28)  # |x|, |y| of the rims' inner faces in the MJCF (table top z = 0)
 GEOM_TYPES = {
     "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
     "box": mujoco.mjtGeom.mjGEOM_BOX,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, get_args
+from typing import Literal
 
 import numpy as np
 import torch
@@ -12,7 +12,7 @@ from data_cards import render_card
 from pipeline.checkpoints import load_seeds
 from pipeline.episode_bank import load_episode_bank
 from pipeline.lerobot_io import constant_column, episode_writer
-from pipeline.meta_test import Demos, policy_act_fn
+from pipeline.meta_test import demos_of, policy_act_fn
 from pipeline.registry import stage
 from pipeline.rollout import (
     episode_seed,
@@ -37,9 +37,6 @@ TRIAL_DOCS = {
     "episode_return": "the whole episode's return (sum of next.reward)",
 }
 
-ConditioningDemo = Literal["first", "any"]
-CONDITIONING_DEMOS = get_args(ConditioningDemo)
-
 
 @dataclass
 class TrialsParams:
@@ -47,7 +44,7 @@ class TrialsParams:
     # which demo conditions a trial: "first", the one meta-test conditions on (the gripper's
     # only demo in the task's original layout, so trial and pi_II's target demo both see the
     # swapped scene, as trial and re-trial do at test time); "any" of the task's demos
-    conditioning_demo: ConditioningDemo = "first"
+    conditioning_demo: Literal["first", "any"] = "first"
     splits: list[str] = field(default_factory=lambda: ["meta_train"])
     batch_envs: int = 100
     device: str = "auto"  # auto: the GPU when present
@@ -64,11 +61,6 @@ def collect_trials(params: TrialsParams, ctx) -> None:
     tasks = [t for t in demos.tasks if t.split in params.splits]
     if not tasks:
         raise ValueError(f"collect_trials.splits: no tasks in {params.splits}")
-    if params.conditioning_demo not in CONDITIONING_DEMOS:
-        raise ValueError(
-            f"collect_trials.conditioning_demo: {params.conditioning_demo!r} not in "
-            f"{CONDITIONING_DEMOS}"
-        )
     first = params.conditioning_demo == "first"
     # conditioning demos: per (policy seed, task, trial), the first or one at random
     jobs = [
@@ -77,16 +69,7 @@ def collect_trials(params: TrialsParams, ctx) -> None:
         for t in tasks
         for trial in range(params.trials_per_task)
     ]
-    cond = np.array([j[3] for j in jobs])
-    conditioning = Demos(
-        [j[1].facts for j in jobs],
-        np.array([j[1].task_id for j in jobs]),
-        demos.states[cond],
-        demos.lengths[cond],
-        cond,
-        None if demos.images is None else demos.images[cond],
-        demos.actions[cond],
-    )
+    conditioning = demos_of(demos, [j[1] for j in jobs], [j[3] for j in jobs])
     envs = make_vector_env(
         suite.env_id, min(params.batch_envs, len(jobs)), **image_observations(vision)
     )
@@ -100,7 +83,9 @@ def collect_trials(params: TrialsParams, ctx) -> None:
         mine = conditioning.subset(index)
         episodes += rollout_in_batches(
             envs,
-            lambda batch, p=policy, d=mine: policy_act_fn(p, d, batch, sample=True),
+            lambda batch, p=policy, d=mine.episodes: policy_act_fn(
+                p, d, batch, sample=True, policy_view=suite.policy_view
+            ),
             [suite.task_from_facts(f) for f in mine.facts],
             [
                 episode_seed(params.seed, policy_seed, j[1].task_id, j[2], 3)

@@ -22,11 +22,14 @@ import numpy as np
 from pipeline.bc_sac import SACSettings, finetune_on_task
 from pipeline.checkpoints import seed_paths
 from pipeline.episode_bank import load_episode_bank
-from pipeline.meta_test import METHODS, summary
+from pipeline.methods import method
 from pipeline.plots import trial_budget_plot
 from pipeline.registry import stage
-from pipeline.results import RESULTS_FILE
+from pipeline.results import RESULTS_FILE, results_key
 from pipeline.rollout import episode_seed
+from pipeline.scoring import ROLLOUT_COLUMNS, Grids
+from pipeline.seeds import stream_rng
+from pipeline.statistics import REPLICATES, interval
 from pipeline.suites import get_suite
 from pipeline.tasks import read_tasks
 
@@ -49,7 +52,7 @@ class FinetuneSACParams(SACSettings):
     "finetune_sac",
     params=FinetuneSACParams,
     output="results",
-    inputs=("demos", "bc", "evaluation"),
+    inputs=("demos", "bc", "rollouts"),
 )
 def finetune_sac(params: FinetuneSACParams, ctx) -> None:
     header, records = read_tasks(ctx.inputs["demos"])
@@ -88,17 +91,19 @@ def finetune_sac(params: FinetuneSACParams, ctx) -> None:
         runs.append(run)
         bar.update(1)
 
-    wtl = wtl_one_trial(ctx.inputs["evaluation"], [t.task_id for t in tasks])
-    row = budget_summary(runs, params.budgets, len(tasks), len(params.bc_seeds), wtl)
+    rng = stream_rng("bootstrap", params.seed)
+    wtl = wtl_one_trial(ctx.inputs["rollouts"], [t.task_id for t in tasks], rng)
+    row = budget_summary(runs, params.budgets, wtl, rng)
     (ctx.output / "meta").mkdir(parents=True, exist_ok=True)
     (ctx.output / "meta" / RESULTS_FILE).write_text(
-        json.dumps({suite.name: {"bc_sac": row}}, indent=2) + "\n"
+        json.dumps({results_key(suite): {"bc_sac": row}}, indent=2) + "\n"
     )
     _write_episodes(ctx.output / "meta" / "bc_sac_episodes.csv", runs)
     trial_budget_plot(
         row,
         ctx.output / "figure9.png",
-        title=f"{suite.name}: BC + SAC on {len(tasks)} {params.split} tasks vs WTL's one trial",
+        title=f"{results_key(suite)}: BC + SAC on {len(tasks)} {params.split} tasks "
+        "vs WTL's one trial",
     )
 
 
@@ -135,7 +140,7 @@ def _finetune_job(job: dict) -> dict:
         torch.set_num_threads(1)  # the pool's processes share the cores
     suite = get_suite(job["env_id"])
     out = finetune_on_task(
-        load_policy(Path(job["checkpoint"]), "bc", "cpu"),
+        load_policy(Path(job["checkpoint"]), method("bc").policy_type, "cpu"),
         job["env_id"],
         suite.task_from_facts(job["facts"]),
         job["budgets"],
@@ -146,34 +151,42 @@ def _finetune_job(job: dict) -> dict:
     return {"key": job["key"], **out}
 
 
-def wtl_one_trial(evaluation: Path, task_ids: list[int]) -> dict:
+def wtl_one_trial(rollouts: Path, task_ids: list[int], rng) -> dict:
     """WTL's re-trial success (after one demo and one trial) on the same tasks, every
-    training seed, from the evaluation-rollouts dataset."""
-    bank = load_episode_bank(evaluation, extra=("method", "task_id", "policy_seed"))
-    rows = (bank.columns["method"] == METHODS.index("wtl")) & np.isin(
-        bank.columns["task_id"], task_ids
-    )
-    if not rows.any():
-        raise ValueError(f"{evaluation}: no WTL re-trials of tasks {task_ids}")
-    n_seeds = len(np.unique(bank.columns["policy_seed"][rows]))
-    values = bank.success[rows].astype(float)
+    training seed, from the meta-test rollouts dataset."""
+    bank = load_episode_bank(rollouts, extra=ROLLOUT_COLUMNS)
+    grids = Grids(bank, get_suite(bank.header["env_id"]))
+    values, tasks, seeds = grids.grid("wtl")
+    keep = np.isin(tasks, task_ids)
+    if not keep.any():
+        raise ValueError(f"{rollouts}: no WTL re-trials of tasks {task_ids}")
     return {
-        **summary(values, "success_rate", len(task_ids), n_seeds),
-        "episodes": int(rows.sum()),
+        **interval(values[keep], "success_rate", REPLICATES, rng),
+        "n_tasks": int(keep.sum()),
+        "n_seeds": len(seeds),
+        "episodes": int(values[keep].size),
     }
 
 
-def budget_summary(runs: list[dict], budgets: list[int], n_tasks: int, n_seeds: int, wtl: dict):
-    """Success per trial budget over tasks x BC seeds x agents; the headline is the largest
-    budget; ``trials_to_match_wtl`` the smallest budget whose mean reaches WTL's."""
+def budget_summary(runs: list[dict], budgets: list[int], wtl: dict, rng) -> dict:
+    """Success per trial budget as a (task, agent) grid (an agent: one BC seed's SAC run);
+    the headline is the largest budget; ``trials_to_match_wtl`` the smallest budget whose
+    mean reaches WTL's."""
+    tasks = sorted({run["key"][0] for run in runs})
+    agents = sorted({run["key"][1:] for run in runs})
     per_budget = []
     for budget in sorted(set(budgets)):
-        values = np.array([run["success_at_budget"][budget] for run in runs])
-        per_budget.append({"trials": budget, **summary(values, "success_rate", n_tasks, n_seeds)})
+        values = np.zeros((len(tasks), len(agents)))
+        for run in runs:
+            task, agent = tasks.index(run["key"][0]), agents.index(run["key"][1:])
+            values[task, agent] = run["success_at_budget"][budget]
+        row = interval(values, "success_rate", REPLICATES, rng)
+        per_budget.append({"trials": budget, **row, "n_tasks": len(tasks), "n_seeds": len(agents)})
     reached = [b["trials"] for b in per_budget if b["mean"] >= wtl["mean"]]
     headline = per_budget[-1]
     return {
         **headline,
+        "metric": "success_rate",
         "trials": headline["trials"],
         "agents": len(runs),
         "per_budget": per_budget,

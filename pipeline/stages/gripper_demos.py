@@ -7,15 +7,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from data_cards import render_card
-from env.gripper.objects import HELD_OUT_SETS, N_SETS
-from env.gripper.tasks import task_suite
 from pipeline.demos import record_demonstrations
-from pipeline.gripper_data import FEATURE_DOCS, IMAGE_KEY
 from pipeline.registry import stage
-from pipeline.suites import get_suite
-from pipeline.tasks import SPLITS, TaskRecord
-
-ENV_ID = "wtl/Gripper-v0"
+from pipeline.suites.gripper import (
+    FEATURE_DOCS,
+    HELD_OUT_SETS,
+    IMAGE_KEY,
+    N_SETS,
+    SUITE,
+    select_tasks,
+)
+from pipeline.tasks import SPLITS
 
 
 @dataclass
@@ -33,39 +35,15 @@ class GripperDemosParams:
     seed: int = 0
 
 
-def select_tasks(params: GripperDemosParams) -> list[TaskRecord]:
-    limits = dict(zip(SPLITS, (params.train_sets, params.val_sets, params.test_sets), strict=True))
-    for split, limit in limits.items():
-        if limit < 0:
-            raise ValueError(f"gripper_demos: {split} sets must be >= 0, got {limit}")
-    sets_seen: dict[str, list[int]] = {split: [] for split in SPLITS}
-    records = []
-    if params.extra_train_tasks < 0:
-        raise ValueError(
-            f"gripper_demos.extra_train_tasks must be >= 0, got {params.extra_train_tasks}"
-        )
-    for split, task in task_suite(params.seed, params.extra_train_tasks):
-        seen = sets_seen[split]
-        if task.object_set not in seen:
-            if len(seen) >= limits[split]:
-                continue
-            seen.append(task.object_set)
-        task_id = len(records)
-        records.append(TaskRecord(task_id, split, task.to_dict(), describe(task_id, task)))
-    return records
-
-
-def describe(task_id: int, task) -> str:
-    a, b = task.objects()
-    return f"gripper task {task_id} ({a}, {b}): {task.describe()}"
-
-
 @stage("gripper_demos", params=GripperDemosParams, output="dataset")
 def gripper_demos(params: GripperDemosParams, ctx) -> None:
-    tasks = select_tasks(params)
+    limits = (params.train_sets, params.val_sets, params.test_sets)
+    tasks = select_tasks(
+        dict(zip(SPLITS, limits, strict=True)), params.extra_train_tasks, params.seed
+    )
     run = record_demonstrations(
         ctx,
-        get_suite(ENV_ID),
+        SUITE,
         tasks,
         params.demos_per_task,
         params.batch_envs,
@@ -92,7 +70,7 @@ def gripper_demos(params: GripperDemosParams, ctx) -> None:
         feature_docs=docs,
         splits=run.splits,
         summary={
-            "env": ENV_ID,
+            "env": SUITE.env_id,
             "demonstrations per task": params.demos_per_task,
             "tasks": len(tasks),
             "failed demonstrations re-recorded (new reset seed)": run.retried,

@@ -4,17 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from data_cards import render_card
-from env.reacher import ReacherTask
 from pipeline.demos import record_demonstrations
-from pipeline.reacher_data import FEATURE_DOCS
 from pipeline.registry import stage
-from pipeline.suites import get_suite
-from pipeline.tasks import SPLITS, TaskRecord
-
-ENV_ID = "wtl/Reacher-v0"
+from pipeline.suites.reacher import FEATURE_DOCS, SUITE, sample_tasks
+from pipeline.tasks import SPLITS
 
 
 @dataclass
@@ -27,31 +21,13 @@ class ReacherDemosParams:
     seed: int = 0
 
 
-def sample_tasks(params: ReacherDemosParams) -> list[TaskRecord]:
-    rng = np.random.default_rng(params.seed)
-    counts = dict(
-        zip(SPLITS, (params.n_train_tasks, params.n_val_tasks, params.n_test_tasks), strict=True)
-    )
-    records = []
-    for split in SPLITS:
-        for _ in range(counts[split]):
-            task = ReacherTask.sample(rng)
-            task_id = len(records)
-            records.append(TaskRecord(task_id, split, task.to_dict(), describe(task_id, task)))
-    return records
-
-
-def describe(task_id: int, task: ReacherTask) -> str:
-    flips = ",".join("reversed" if r else "normal" for r in task.reversed)
-    return f"reacher task {task_id}: reach target {task.target} (joints {flips})"
-
-
 @stage("reacher_demos", params=ReacherDemosParams, output="dataset")
 def reacher_demos(params: ReacherDemosParams, ctx) -> None:
+    counts = (params.n_train_tasks, params.n_val_tasks, params.n_test_tasks)
     run = record_demonstrations(
         ctx,
-        get_suite(ENV_ID),
-        sample_tasks(params),
+        SUITE,
+        sample_tasks(dict(zip(SPLITS, counts, strict=True)), params.seed),
         params.demos_per_task,
         params.batch_envs,
         params.seed,
@@ -71,7 +47,7 @@ def reacher_demos(params: ReacherDemosParams, ctx) -> None:
         feature_docs=FEATURE_DOCS,
         splits=run.splits,
         summary={
-            "env": ENV_ID,
+            "env": SUITE.env_id,
             "demonstrations per task": params.demos_per_task,
             "failed demonstrations re-recorded (new reset seed)": run.retried,
         },

@@ -12,7 +12,7 @@ import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import torch
@@ -20,26 +20,55 @@ import torch
 from pipeline.checkpoints import resolve_device
 from pipeline.episode_bank import EpisodeBank, load_episode_bank
 from pipeline.meta_batches import ImitationSampler, RetrialSampler
+from pipeline.methods import method, trained_by
 from pipeline.registry import stage
 from pipeline.rollout import make_vector_env
+from pipeline.typecheck import FieldError, check_fields
 from policies.contextual.configuration_contextual import RELATIVE_ACTION_STATS
 from policies.contextual.context import to_tensors
-from policies.factory import make_policy
+from policies.factory import get_policy_class, make_policy, user_config_fields
+
+# policy config fields the stage sets itself: the env's action box and the learning rate
+STAGE_SET_FIELDS = {"action_low", "action_high", "optimizer_lr"}
 
 
 @dataclass
 class TrainParams:
-    policy: str = "mil"  # bc | mil | mil_maml | wtl_trial (train_policy); wtl (train_retrial)
+    policy: str = "mil"  # the method trained (pipeline.methods)
     steps: int = 2000
     batch_tasks: int = 100
     lr: float = 1e-3
-    lr_schedule: str = "constant"  # constant | cosine (decays to 0 over the run)
+    lr_schedule: Literal["constant", "cosine"] = "constant"  # cosine: decays to 0 over the run
     seeds: list[int] = field(default_factory=lambda: [0])
     snapshots: int = 5  # evenly spaced checkpoints for the learning curve (0: final only)
     target_steps: int = 0  # imitation steps per target demo (0: the policy's subsample U)
     log_every: int = 50
     device: str = "auto"  # auto: cuda when present, else cpu
     policy_config: dict[str, Any] = field(default_factory=dict)  # e.g. {head: mdn}
+
+    def __post_init__(self) -> None:
+        """``policy_config`` is the policy's own config: its keys, types and values are
+        checked here, so stages.yaml's loader refuses a typo before anything runs."""
+        policy_type = method(self.policy).policy_type
+        config_class = get_policy_class(policy_type).config_class
+        allowed = user_config_fields(policy_type) - STAGE_SET_FIELDS
+        try:
+            check_fields(self.policy_config, config_class, allowed, f"policy {policy_type!r}")
+            config_class(device="cpu", **self.policy_config)
+        except FieldError as err:
+            raise FieldError(f"policy_config.{err.key}", err.message) from None
+        except ValueError as err:
+            raise FieldError("policy_config", str(err)) from None
+
+
+@dataclass
+class ImitationParams(TrainParams):
+    policy: Literal[trained_by("train_policy")] = "mil"
+
+
+@dataclass
+class RetrialParams(TrainParams):
+    policy: Literal[trained_by("train_retrial")] = "wtl"
 
 
 def seed_dir(root: Path, seed: int) -> Path:
@@ -85,8 +114,6 @@ def train(
     bank: EpisodeBank,
     stats: dict,
 ):
-    if params.lr_schedule not in ("constant", "cosine"):
-        raise ValueError(f"lr_schedule: {params.lr_schedule!r} not one of constant, cosine")
     device = resolve_device(params.device)
     bar = ctx.progress(params.steps * len(params.seeds), f"{params.policy} train", unit="step")
     summary = {"policy": params.policy, "device": device, "seeds": {}}
@@ -95,7 +122,7 @@ def train(
         torch.manual_seed(seed)
         rng = np.random.default_rng(seed)
         policy = make_policy(
-            params.policy,
+            method(params.policy).policy_type,
             bank.states.shape[-1],
             bank.actions.shape[-1],
             stats,
@@ -155,15 +182,8 @@ def train(
     (Path(ctx.output) / "training.json").write_text(json.dumps(summary, indent=2) + "\n")
 
 
-IMITATION_POLICIES = ("bc", "mil", "mil_maml", "wtl_trial")  # trained on demos alone
-
-
-@stage("train_policy", params=TrainParams, output="checkpoint", inputs=("demos",))
-def train_policy(params: TrainParams, ctx) -> None:
-    if params.policy not in IMITATION_POLICIES:
-        raise ValueError(
-            f"train_policy.policy: {params.policy!r} not one of {', '.join(IMITATION_POLICIES)}"
-        )
+@stage("train_policy", params=ImitationParams, output="checkpoint", inputs=("demos",))
+def train_policy(params: ImitationParams, ctx) -> None:
     images = bool(params.policy_config.get("image_key"))
     bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=images)
     train(
@@ -177,10 +197,8 @@ def train_policy(params: TrainParams, ctx) -> None:
     )
 
 
-@stage("train_retrial", params=TrainParams, output="checkpoint", inputs=("demos", "trials"))
-def train_retrial(params: TrainParams, ctx) -> None:
-    if params.policy != "wtl":
-        raise ValueError(f"train_retrial.policy: {params.policy!r}; the re-trial policy is 'wtl'")
+@stage("train_retrial", params=RetrialParams, output="checkpoint", inputs=("demos", "trials"))
+def train_retrial(params: RetrialParams, ctx) -> None:
     images = bool(params.policy_config.get("image_key"))
     demos = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=images)
     trials = load_episode_bank(

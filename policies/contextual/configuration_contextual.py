@@ -36,15 +36,16 @@ Other args:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal, get_args
 
 from lerobot.configs import FeatureType, NormalizationMode, PreTrainedConfig
 from lerobot.configs.types import PolicyFeature
 from lerobot.optim import AdamConfig
 
-DEMO_EMBEDDINGS = ("none", "last_state", "temporal_conv", "gradient")
-TRIAL_EMBEDDINGS = ("none", "mean", "temporal_conv")
-TRIAL_CONV_DEMO = ("embedding", "steps")
-HEADS = ("mse", "gaussian", "mdn")
+DemoEmbedding = Literal["none", "last_state", "temporal_conv", "gradient"]
+TrialEmbedding = Literal["none", "mean", "temporal_conv"]
+TrialConvDemo = Literal["embedding", "steps"]
+Head = Literal["mse", "gaussian", "mdn"]
 STATE_KEY = "observation.state"
 ACTION_KEY = "action"
 RELATIVE_ACTION_STATS = "action.relative_to_state"
@@ -55,11 +56,11 @@ IMAGE_SHAPE = (3, 100, 100)  # the policy's view of a camera frame (env.gripper.
 class ContextualPolicyConfig(PreTrainedConfig):
     hidden_dims: list[int] = field(default_factory=lambda: [100, 100])
     layer_norm: bool = False
-    head: str = "mse"
+    head: Head = "mse"
     mdn_components: int = 10
-    demo_embedding: str = "none"
-    trial_embedding: str = "none"
-    trial_conv_demo: str = "embedding"
+    demo_embedding: DemoEmbedding = "none"
+    trial_embedding: TrialEmbedding = "none"
+    trial_conv_demo: TrialConvDemo = "embedding"
     embedding_hidden: list[int] = field(default_factory=lambda: [100, 100])
     embedding_dim: int = 32
     conv_channels: list[int] = field(default_factory=lambda: [64, 32])
@@ -84,14 +85,27 @@ class ContextualPolicyConfig(PreTrainedConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name, value, allowed in [
-            ("head", self.head, HEADS),
-            ("demo_embedding", self.demo_embedding, DEMO_EMBEDDINGS),
-            ("trial_embedding", self.trial_embedding, TRIAL_EMBEDDINGS),
-            ("trial_conv_demo", self.trial_conv_demo, TRIAL_CONV_DEMO),
+        for name, kind in [
+            ("head", Head),
+            ("demo_embedding", DemoEmbedding),
+            ("trial_embedding", TrialEmbedding),
+            ("trial_conv_demo", TrialConvDemo),
         ]:
-            if value not in allowed:
-                raise ValueError(f"{type(self).__name__}.{name}: {value!r} not in {allowed}")
+            if getattr(self, name) not in get_args(kind):
+                raise ValueError(
+                    f"{type(self).__name__}.{name}: {getattr(self, name)!r} not in {get_args(kind)}"
+                )
+        if self.trial_embedding == "temporal_conv" and self.trial_conv_demo == "steps":
+            if self.demo_embedding == "none":
+                raise ValueError(
+                    f"{type(self).__name__}.trial_conv_demo: 'steps' pairs trial and demo steps; "
+                    "set demo_embedding"
+                )
+        if self.mdn_components < 1 or any(d < 1 for d in self.hidden_dims):
+            raise ValueError(
+                f"{type(self).__name__}: mdn_components and hidden_dims must be >= 1, got "
+                f"{self.mdn_components}, {self.hidden_dims}"
+            )
 
     @property
     def state_dim(self) -> int:

@@ -13,6 +13,7 @@ from torch import Tensor
 
 from policies.blocks.subsample import subsample_batch
 from policies.contextual.configuration_contextual import ContextualPolicyConfig
+from policies.contextual.episodes import PaddedEpisodes
 from policies.contextual.modeling_contextual import (
     DEMO_ACTION,
     DEMO_STATE,
@@ -31,67 +32,58 @@ def _gather(array: np.ndarray, index: np.ndarray) -> np.ndarray:
 
 def demo_context(
     config: ContextualPolicyConfig,
-    states: np.ndarray,
-    lengths: np.ndarray,
+    demos: PaddedEpisodes,
     rng: np.random.Generator | None = None,
-    images: np.ndarray | None = None,
-    actions: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
-    """``images``: the demos' camera views (E, T, 3, 100, 100), for vision policies;
-    ``actions``: their actions, for the MAML policy (its inner step imitates the demo)."""
+    """The conditioning demos' inputs: their states at the embedding's steps, their camera
+    views for vision policies, their actions for the MAML policy (its inner step imitates
+    the demo)."""
     if config.demo_embedding == "none":
         return {}
     if config.demo_embedding == "last_state":
-        index = (np.asarray(lengths) - 1)[:, None]
+        index = (np.asarray(demos.lengths) - 1)[:, None]
     else:
-        index = subsample_batch(lengths, config.subsample_length, rng)
-    out = {DEMO_STATE: _gather(states, index)}
+        index = subsample_batch(demos.lengths, config.subsample_length, rng)
+    out = {DEMO_STATE: _gather(demos.states, index)}
     if config.demo_embedding == "gradient":
-        if actions is None:
-            raise ValueError("the MAML policy adapts on the demo's actions: pass them")
-        out[DEMO_ACTION] = _gather(actions, index)
+        out[DEMO_ACTION] = _gather(demos.actions, index)
     if config.uses_images:
-        out[f"demo.{config.image_key}"] = _gather(_required(images, "demo"), index)
+        out[f"demo.{config.image_key}"] = _gather(_required(demos.images, "demo"), index)
     return out
 
 
 def trial_context(
     config: ContextualPolicyConfig,
-    states: np.ndarray,
-    actions: np.ndarray,
-    rewards: np.ndarray,
-    lengths: np.ndarray,
-    success: np.ndarray,
+    trials: PaddedEpisodes,
     rng: np.random.Generator | None = None,
-    images: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
-    """The trial's inputs; the policy embeds it together with the demo's context (from
+    """The trials' inputs; the policy embeds a trial together with its demo's context (from
     ``demo_context``), so a trial is always passed beside its demo."""
     out: dict[str, np.ndarray] = {}
     if config.trial_embedding == "mean":
         # all transitions; the mean embedding is order-free and masks the padding
-        steps = np.arange(states.shape[1])[None, :]
+        steps = np.arange(trials.states.shape[1])[None, :]
         out.update(
             {
-                TRIAL_STATE: states,
-                TRIAL_ACTION: actions,
-                TRIAL_REWARD: rewards,
-                TRIAL_MASK: steps < np.asarray(lengths)[:, None],
+                TRIAL_STATE: trials.states,
+                TRIAL_ACTION: trials.actions,
+                TRIAL_REWARD: trials.rewards,
+                TRIAL_MASK: steps < np.asarray(trials.lengths)[:, None],
             }
         )
     elif config.trial_embedding == "temporal_conv":
-        index = subsample_batch(lengths, config.subsample_length, rng)
+        index = subsample_batch(trials.lengths, config.subsample_length, rng)
         out.update(
             {
-                TRIAL_STATE: _gather(states, index),
-                TRIAL_ACTION: _gather(actions, index),
-                TRIAL_REWARD: _gather(rewards, index),
+                TRIAL_STATE: _gather(trials.states, index),
+                TRIAL_ACTION: _gather(trials.actions, index),
+                TRIAL_REWARD: _gather(trials.rewards, index),
             }
         )
         if config.uses_images:
-            out[f"trial.{config.image_key}"] = _gather(_required(images, "trial"), index)
+            out[f"trial.{config.image_key}"] = _gather(_required(trials.images, "trial"), index)
     if config.use_trial_success:
-        out[TRIAL_SUCCESS] = np.where(np.asarray(success, dtype=bool), 1.0, -1.0)
+        out[TRIAL_SUCCESS] = np.where(np.asarray(trials.success, dtype=bool), 1.0, -1.0)
     return out
 
 

@@ -55,6 +55,11 @@ class ContextualPolicy(PreTrainedPolicy):
     def __init__(self, config: ContextualPolicyConfig, dataset_stats: dict | None = None, **_):
         super().__init__(config)
         s, a = self._init_inputs(config, dataset_stats or {})
+        self._build_networks(config, s, a)
+
+    def _build_networks(self, config: ContextualPolicyConfig, s: int, a: int) -> None:
+        """The embeddings, the actor and the head, for ``s`` state dims seen and ``a`` action
+        dims (a subclass conditioning another way builds its own)."""
         u = config.subsample_length
         if config.demo_embedding == "gradient":
             raise ValueError(
@@ -105,12 +110,8 @@ class ContextualPolicy(PreTrainedPolicy):
             context_dim += 1
         self.context_dim = context_dim
         self.actor = mlp(step + context_dim, config.hidden_dims, layer_norm=config.layer_norm)
-        self.head = make_head(
-            config.head,
-            output_width(config.hidden_dims, step + context_dim),
-            a,
-            config.mdn_components,
-        )
+        self.feature_width = output_width(config.hidden_dims, step + context_dim)
+        self.head = make_head(config.head, self.feature_width, a, config.mdn_components)
 
     def _trial_step_width(self, step: int, demo_dim: int) -> int:
         """Features per step of the temporal-conv trial embedding (see ``_trial_steps``)."""
@@ -119,18 +120,22 @@ class ContextualPolicy(PreTrainedPolicy):
         return step + 1 + int(self.config.use_trial_success) + demo_dim
 
     def _trial_steps(
-        self, trial: Tensor, reward: Tensor, demo: Tensor | None, parts: list, batch: dict
+        self,
+        trial: Tensor,
+        reward: Tensor,
+        demo_steps: Tensor | None,
+        demo_embedding: Tensor | None,
+        batch: dict,
     ) -> Tensor:
         """The temporal-conv trial embedding's input (B, U, F), per ``trial_conv_demo``:
         ``steps``: [demo step, trial step, reward]; ``embedding`` (the original code's):
         [trial step, reward, success, demo embedding], the last two tiled over time, so the
         convolution sees what the trial did and whether it worked at every step."""
         if self.config.trial_conv_demo == "steps":
-            if demo is None:
-                raise ValueError("trial_conv_demo 'steps' needs a demo: set demo_embedding")
-            return torch.cat([demo, trial, reward[..., None]], -1)
+            return torch.cat([demo_steps, trial, reward[..., None]], -1)
         tiled = [batch[TRIAL_SUCCESS].reshape(-1, 1)] if self.config.use_trial_success else []
-        tiled += parts[:1]  # the demo's embedding (none for a demo-free policy)
+        if demo_embedding is not None:
+            tiled.append(demo_embedding)
         steps = trial.shape[1]
         per_step = [trial, reward[..., None]]
         per_step += [t.to(trial.dtype)[:, None].expand(-1, steps, -1) for t in tiled]
@@ -145,7 +150,6 @@ class ContextualPolicy(PreTrainedPolicy):
         self.normalize_state = Normalizer(len(seen), _select(stats.get(STATE_KEY), seen))
         action_stats = RELATIVE_ACTION_STATS if config.relative_action_dims else ACTION_KEY
         self.normalize_action = Normalizer(config.action_dim, stats.get(action_stats))
-        self._context = None
         return len(seen), config.action_dim
 
     def _clamp(self, action: Tensor) -> Tensor:
@@ -177,13 +181,14 @@ class ContextualPolicy(PreTrainedPolicy):
         parts = []
         ref = batch[DEMO_STATE] if cfg.uses_demo else batch[STATE_KEY]
         images = cfg.image_key
-        demo = None
+        demo = demo_embedding = None
         if cfg.uses_demo:
             demo = self._steps(batch[DEMO_STATE], batch.get(f"demo.{images}"), self.episode_encoder)
             if cfg.demo_embedding == "last_state":
-                parts.append(demo[:, -1])
+                demo_embedding = demo[:, -1]
             else:
-                parts.append(self.demo_embedding(demo))
+                demo_embedding = self.demo_embedding(demo)
+            parts.append(demo_embedding)
         if cfg.uses_trial:
             reward = batch[TRIAL_REWARD]
             if cfg.trial_embedding == "mean":
@@ -195,7 +200,7 @@ class ContextualPolicy(PreTrainedPolicy):
                 trial = self._steps(
                     batch[TRIAL_STATE], batch.get(f"trial.{images}"), self.episode_encoder
                 )
-                steps = self._trial_steps(trial, reward, demo, parts, batch)
+                steps = self._trial_steps(trial, reward, demo, demo_embedding, batch)
                 parts.append(self.trial_embedding(steps))
         if cfg.use_trial_success:
             parts.append(batch[TRIAL_SUCCESS].reshape(-1, 1).to(ref.dtype))
@@ -217,6 +222,17 @@ class ContextualPolicy(PreTrainedPolicy):
         if dims:
             action[..., dims] += state[..., dims]
         return action
+
+    def actor_features(
+        self, state: Tensor, context: Tensor, images: Tensor | None = None
+    ) -> Tensor:
+        """The actor's last hidden layer (differentiable): what the head reads."""
+        return self._features(state, context, images)
+
+    def mean_action(self, features: Tensor, state: Tensor) -> Tensor:
+        """The deterministic action in world units from ``actor_features`` (differentiable,
+        not clamped): what fine-tuning a pre-trained policy's mean goes through."""
+        return self._world_action(self.head.act(features, False), state)
 
     def _features(self, state: Tensor, context: Tensor, images: Tensor | None = None) -> Tensor:
         step = self._steps(state, images, self.frame_encoder)
@@ -251,23 +267,18 @@ class ContextualPolicy(PreTrainedPolicy):
         """The head's action (normalised; offsets for relative dims) for ``act``."""
         return self.head.act(self._features(state, context, images), sample)
 
-    def set_context(self, batch: dict[str, Tensor]) -> None:
-        """Condition on an episode's demo (and trial) for the following ``select_action`` calls."""
-        with torch.no_grad():
-            self._context = self.embed_context(batch)
-
     def reset(self) -> None:
-        self._context = None
+        """Nothing to reset: the policy keeps no state between calls."""
 
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], **_) -> Tensor:
+        """LeRobot's acting call: the batch carries the observation and (for policies that
+        condition on them) the demo and trial; the context is embedded from the batch."""
         state = batch[STATE_KEY]
-        context = self._context
-        if context is None:
-            if self.config.uses_demo or self.config.uses_trial:
-                context = self.embed_context(batch)
-            else:
-                context = state.new_zeros(state.shape[0], 0)
+        if self.config.uses_demo or self.config.uses_trial:
+            context = self.embed_context(batch)
+        else:
+            context = state.new_zeros(state.shape[0], 0)
         return self.act(state, context, images=batch.get(self.config.image_key))
 
     @torch.no_grad()

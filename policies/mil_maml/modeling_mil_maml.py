@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 
 import torch
-from lerobot.policies.pretrained import PreTrainedPolicy
 from torch import Tensor, nn
 from torch.func import functional_call, grad, vmap
 
@@ -51,9 +50,8 @@ class MAMLMILPolicy(ContextualPolicy):
     config_class = MAMLMILConfig
     name = "wtl_mil_maml"
 
-    def __init__(self, config: MAMLMILConfig, dataset_stats: dict | None = None, **_):
-        PreTrainedPolicy.__init__(self, config)
-        state_dim, _ = self._init_inputs(config, dataset_stats or {})
+    def _build_networks(self, config: MAMLMILConfig, state_dim: int, _action_dim: int) -> None:
+        """The adapted network instead of embeddings: a task's context is its weights."""
         self.network = AdaptedNetwork(config, state_dim)
         self._adapted = [
             (name, p.shape)

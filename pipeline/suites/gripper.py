@@ -1,4 +1,5 @@
-"""How gripper episodes are stored: the LeRobot features shared by demos, trials and rollouts.
+"""The gripper suite: how its episodes are stored (the LeRobot features shared by demos,
+trials and rollouts), its tasks, its expert, its metric and failure-analysis labels.
 
 ``observation.state`` is the env's full 25-D state (what state-space policies see); datasets
 with images add ``observation.images.scene`` (the 300x220 scene camera, as video). Every
@@ -10,25 +11,37 @@ from __future__ import annotations
 
 import numpy as np
 
-from env.gripper.env import ACT_DIM, FRAME_SKIP, IMAGE_SIZE, STATE_DIM
+from env import GRIPPER_ID
+from env.gripper.camera import policy_view
+from env.gripper.env import ACT_DIM, FRAME_SKIP, MAX_EPISODE_STEPS
+from env.gripper.expert import GripperExpert
+from env.gripper.objects import HELD_OUT_SETS as HELD_OUT_SETS  # re-exported: demos params
+from env.gripper.objects import N_SETS as N_SETS
+from env.gripper.objects import object_sets
+from env.gripper.observation import (
+    ACTION_NAMES,
+    BUTTON_POS,
+    HAND,
+    IMAGE_SIZE,
+    OBJECT_POS,
+    STATE_DIM,
+    STATE_NAMES,
+)
 from env.gripper.outcomes import FACT_NAMES, N_FACTS, OUTCOMES, classify
-from env.gripper.tasks import ARRANGEMENTS, FAMILIES, GripperTask
+from env.gripper.scene import TABLE_INNER
+from env.gripper.tasks import ARRANGEMENTS, FAMILIES, TASK_TYPES, GripperTask, task_suite
+from env.observations import split_observation
 from pipeline.episode_columns import BASE_DOCS, base_features, base_frames, scalar
 from pipeline.lerobot_io import constant_column
 from pipeline.rollout import Episode
 from pipeline.scene_points import ScenePoints, to_view
-from pipeline.tasks import TaskRecord
+from pipeline.suites import Suite
+from pipeline.tasks import SPLITS, TaskRecord
 
 FPS = round(1 / (FRAME_SKIP * 0.005))  # 10 Hz control
 ROBOT_TYPE = "wtl_floating_gripper_7dof"
 IMAGE_KEY = "observation.images.scene"
 INFO_KEYS = ("episode_facts",)
-STATE_NAMES = (
-    ["gripper_x", "gripper_y", "gripper_z", "gripper_rx", "gripper_ry", "gripper_rz", "fingers"]
-    + [f"object{i}_{c}" for i in range(2) for c in ("x", "y", "z", "rx", "ry", "rz")]
-    + [f"{colour}_button_{c}" for colour in ("red", "blue") for c in ("x", "y", "z")]
-)
-ACTION_NAMES = ["x", "y", "z", "rx", "ry", "rz", "fingers"]
 
 
 def gripper_features(extra: dict[str, dict] | None = None, images: bool = False) -> dict:
@@ -96,10 +109,7 @@ def episode_frames(
         env_task = GripperTask.from_any(task.facts)
     arrangement = env_task.arrangement
     facts = episode.infos["episode_facts"]
-    observations = episode.observations
-    images = None
-    if isinstance(observations, dict):
-        images, observations = observations["pixels"], observations["environment_state"]
+    observations, images = split_observation(episode.observations)
     frames = {
         **base_frames(episode, observations, task, k),
         "family": constant_column(FAMILIES.index(env_task.family), n, np.int64),
@@ -119,16 +129,14 @@ def episode_frames(
     return frames
 
 
-TABLE_CORNERS = np.array([[-0.38, -0.28], [0.38, -0.28], [0.38, 0.28], [-0.38, 0.28]])
+TABLE_CORNERS = np.array(TABLE_INNER) * [[-1, -1], [1, -1], [1, 1], [-1, 1]]
 
 
 def scene_sketch(states: np.ndarray) -> dict[str, ScenePoints]:
     """Top-down view of gripper states: table corners, gripper, objects, buttons."""
     n = len(states)
-    things = np.stack(
-        [states[:, 0:2], states[:, 7:9], states[:, 13:15], states[:, 19:21], states[:, 22:24]],
-        axis=1,
-    )
+    parts = [HAND, *OBJECT_POS, *BUTTON_POS]
+    things = np.stack([states[:, part][:, :2] for part in parts], axis=1)
     return {
         "table": ScenePoints(
             to_view(np.broadcast_to(TABLE_CORNERS, (n, 4, 2))),
@@ -143,3 +151,68 @@ def scene_sketch(states: np.ndarray) -> dict[str, ScenePoints]:
             ["gripper", "object 0", "object 1", "red button", "blue button"],
         ),
     }
+
+
+def demo_task(facts: dict, k: int) -> GripperTask:
+    """Demo 0 in the task's original layout, every later demo in a swapped one."""
+    arrangement = "original" if k == 0 else "swapped"
+    return GripperTask.from_any(facts).in_arrangement(arrangement)
+
+
+def sample_task(rng: np.random.Generator) -> dict:
+    """A fresh task on a meta-test object set (for `wtl eval` without a demos dataset)."""
+    test_sets = [s.index for s in object_sets() if s.split == "meta_test"]
+    family = FAMILIES[int(rng.integers(len(FAMILIES)))]
+    task_type = TASK_TYPES[int(rng.integers(2))]
+    object_set = test_sets[int(rng.integers(len(test_sets)))]
+    return GripperTask.sample(rng, family, task_type, object_set).to_dict()
+
+
+def select_tasks(set_limits: dict[str, int], extra_train_tasks: int, seed: int) -> list[TaskRecord]:
+    """The task suite's tasks (env.gripper.tasks) on the first ``set_limits[split]`` object
+    sets of each split, with ``extra_train_tasks`` more meta-train tasks per (set, family,
+    type)."""
+    for split, limit in set_limits.items():
+        if limit < 0:
+            raise ValueError(f"gripper_demos: {split} sets must be >= 0, got {limit}")
+    if extra_train_tasks < 0:
+        raise ValueError(f"gripper_demos.extra_train_tasks must be >= 0, got {extra_train_tasks}")
+    sets_seen: dict[str, list[int]] = {split: [] for split in SPLITS}
+    records = []
+    for split, task in task_suite(seed, extra_train_tasks):
+        seen = sets_seen[split]
+        if task.object_set not in seen:
+            if len(seen) >= set_limits[split]:
+                continue
+            seen.append(task.object_set)
+        task_id = len(records)
+        records.append(TaskRecord(task_id, split, task.to_dict(), describe(task_id, task)))
+    return records
+
+
+def describe(task_id: int, task: GripperTask) -> str:
+    a, b = task.objects()
+    return f"gripper task {task_id} ({a}, {b}): {task.describe()}"
+
+
+SUITE = Suite(
+    name="gripper",
+    env_id=GRIPPER_ID,
+    fps=FPS,
+    robot_type=ROBOT_TYPE,
+    max_steps=MAX_EPISODE_STEPS,
+    task_from_facts=GripperTask.from_any,
+    features=gripper_features,
+    feature_docs=FEATURE_DOCS,
+    episode_frames=episode_frames,
+    make_expert=GripperExpert,
+    metric="success_rate",
+    sample_task=sample_task,
+    group_of=lambda facts: str(facts["family"]),
+    demo_task=demo_task,
+    info_keys=INFO_KEYS,
+    scene_sketch=scene_sketch,
+    outcome_labels=OUTCOMES,
+    group_name="family",
+    policy_view=policy_view,
+)

@@ -1,15 +1,19 @@
-"""How reacher episodes are stored: the LeRobot features shared by demos, trials and rollouts."""
+"""The reacher suite: how its episodes are stored (the LeRobot features shared by demos,
+trials and rollouts), its tasks, its expert and its metric."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from env.reacher import ACT_DIM, LINK_LENGTHS, OBS_DIM
+from env import REACHER_ID
+from env.reacher import ACT_DIM, LINK_LENGTHS, MAX_EPISODE_STEPS, OBS_DIM, ReacherTask
+from env.reacher_expert import ReacherExpert
 from pipeline.episode_columns import BASE_DOCS, base_features, base_frames, scalar
 from pipeline.lerobot_io import constant_column
 from pipeline.rollout import Episode
 from pipeline.scene_points import ScenePoints, to_view
-from pipeline.tasks import TaskRecord
+from pipeline.suites import Suite
+from pipeline.tasks import SPLITS, TaskRecord
 
 FPS = 50  # the env's control rate (frame_skip 2 x 0.01 s)
 ROBOT_TYPE = "wtl_reacher_2dof"
@@ -87,3 +91,44 @@ def scene_sketch(states: np.ndarray) -> dict[str, ScenePoints]:
             to_view(targets), [12, 12], [(230, 50, 50), (50, 80, 230)], ["target 0", "target 1"]
         ),
     }
+
+
+def sample_tasks(counts: dict[str, int], seed: int) -> list[TaskRecord]:
+    """``counts[split]`` fresh tasks per split, split by split, from ``seed``."""
+    rng = np.random.default_rng(seed)
+    records = []
+    for split in SPLITS:
+        for _ in range(counts[split]):
+            task = ReacherTask.sample(rng)
+            task_id = len(records)
+            records.append(TaskRecord(task_id, split, task.to_dict(), describe(task_id, task)))
+    return records
+
+
+def describe(task_id: int, task: ReacherTask) -> str:
+    flips = ",".join("reversed" if r else "normal" for r in task.reversed)
+    return f"reacher task {task_id}: reach target {task.target} (joints {flips})"
+
+
+def reversal_group(facts: dict) -> str:
+    flips = "".join("R" if r else "N" for r in facts["reversed"])
+    return f"joints_{flips}"
+
+
+SUITE = Suite(
+    name="reacher",
+    env_id=REACHER_ID,
+    fps=FPS,
+    robot_type=ROBOT_TYPE,
+    max_steps=MAX_EPISODE_STEPS,
+    task_from_facts=ReacherTask.from_any,
+    features=reacher_features,
+    feature_docs=FEATURE_DOCS,
+    episode_frames=episode_frames,
+    make_expert=lambda _seed=None: ReacherExpert(),  # deterministic: no seed needed
+    metric="return",
+    sample_task=lambda rng: ReacherTask.sample(rng).to_dict(),
+    group_of=reversal_group,
+    scene_sketch=scene_sketch,
+    group_name="reversal",
+)

@@ -1,0 +1,227 @@
+"""Evaluate variants of a pipeline on the meta-validation tasks (never meta-test): how this
+project chooses its settings, the same way for every method.
+
+A variant is a name, its overrides (``stage.key=value``, nested keys with dots, values read as
+YAML) and optionally the methods to evaluate. For each variant this declares, next to
+stages.yaml's stages, a copy of the target's rollouts stage with ``split: meta_val`` that
+binds only the variant's methods (all of them by default), a copy of the scoring stage, and
+renamed copies (``<stage>__<variant>``) of the overridden stages and of everything between
+them and those rollouts. They run with the normal runner in the same output dir, so whatever
+a variant does not change is reused, and every variant's checkpoints and rollouts are
+versioned datasets like the main pipeline's.
+
+``--sweep STAGE ...`` is the paper's Table 2 sweep (appendix C.2): per training stage, every
+(MDN components K, learning rate) of ``--components`` x ``--lrs`` (only the lrs where the
+stage's head has no K), each evaluated on that stage's own method; the same grid, steps and
+seeds for every method.
+
+Run:  uv run python benchmarks/meta_val.py --target gripper_eval base \\
+          one_trial:gripper_trials.trials_per_task=1
+      uv run python benchmarks/meta_val.py --target gripper_eval \\
+          --sweep gripper_bc gripper_mil gripper_wtl_trial --components 10 20 \\
+          --lrs 1e-3 3.16e-3 1e-2 --json docs/meta_val_gripper.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from pipeline.config import load_config
+from pipeline.methods import method
+from pipeline.results import RESULTS_FILE, SECTIONS
+from pipeline.runner import run
+
+
+@dataclass
+class Variant:
+    name: str
+    overrides: dict[str, dict] = field(default_factory=dict)  # stage -> params (nested)
+    methods: tuple[str, ...] | None = None  # rollouts inputs to bind (None: all declared)
+
+
+def parse_variant(text: str) -> Variant:
+    """``name:stage.key=value,stage.a.b=value`` -> Variant(name, {stage: {key: value, ...}})."""
+    name, _, assignments = text.partition(":")
+    overrides: dict[str, dict] = {}
+    for assignment in filter(None, assignments.split(",")):
+        path, sep, value = assignment.partition("=")
+        stage, *keys = path.split(".")
+        if not sep or not keys:
+            raise SystemExit(f"variant {name!r}: {assignment!r} is not stage.key=value")
+        node = overrides.setdefault(stage, {})
+        for key in keys[:-1]:
+            node = node.setdefault(key, {})
+        node[keys[-1]] = yaml.safe_load(value)
+    return Variant(name, overrides)
+
+
+def _merge(params: dict, overrides: dict) -> dict:
+    out = copy.deepcopy(params)
+    for key, value in overrides.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def variant_spec(spec: dict, target: str, variants: list[Variant]) -> tuple[dict, list[str]]:
+    """stages.yaml's content with each variant's stages added; returns it and the variants'
+    scoring stages (in order). ``target`` is a scoring stage (its input: the rollouts)."""
+    spec = copy.deepcopy(spec)
+    stages, presets = spec["stages"], spec.get("presets") or {}
+    if target not in stages:
+        raise SystemExit(f"--target: no stage named {target!r}")
+    rollouts = stages[target]["deps"]["rollouts"]
+    scores = []
+    for variant in variants:
+        unknown = sorted(set(variant.overrides) - set(stages))
+        if unknown:
+            raise SystemExit(f"variant {variant.name!r}: no stage named {', '.join(unknown)}")
+        suffix = "__" + variant.name
+        deps = dict(stages[rollouts]["deps"])
+        if variant.methods is not None:
+            wanted = set(variant.methods) | {method(m).needs for m in variant.methods} - {None}
+            deps = {role: up for role, up in deps.items() if role == "demos" or role in wanted}
+        renamed: dict[str, str] = {}
+        for name in _closure(stages, list(deps.values())):  # in dependency order
+            upstream = (stages[name].get("deps") or {}).values()
+            if name in variant.overrides or renamed.keys() & set(upstream):
+                renamed[name] = name + suffix
+        copies = {rollouts: (rollouts + suffix, deps), target: (target + suffix, None)}
+        copies.update({name: (new, None) for name, new in renamed.items()})
+        for name, (new, bound) in copies.items():
+            stage = copy.deepcopy(stages[name])
+            stage_deps = bound if bound is not None else stage.get("deps") or {}
+            stage["deps"] = {r: renamed.get(d, d) for r, d in stage_deps.items()}
+            if name == target:
+                stage["deps"] = {"rollouts": rollouts + suffix}
+            stage["params"] = _merge(stage.get("params") or {}, variant.overrides.get(name, {}))
+            if name == rollouts:
+                stage["params"]["split"] = "meta_val"
+            if name == target:
+                stage["params"]["summary_recording"] = False
+            stages[new] = stage
+            for preset in presets.values():
+                if preset and name in preset:
+                    entry = copy.deepcopy(preset[name])
+                    if name == rollouts and "deps" in entry:  # keep the variant's binding
+                        entry["deps"] = {r: u for r, u in entry["deps"].items() if r in deps}
+                    preset[new] = entry
+        scores.append(target + suffix)
+    return spec, scores
+
+
+def _closure(stages: dict, targets: list[str]) -> list[str]:
+    """``targets`` and everything they depend on, in stages.yaml's (dependency) order."""
+    needed, todo = set(), list(targets)
+    while todo:
+        name = todo.pop()
+        if name not in needed:
+            needed.add(name)
+            todo += list((stages[name].get("deps") or {}).values())
+    return [name for name in stages if name in needed]
+
+
+def sweep_variants(
+    spec: dict, stages: list[str], components: list[int], lrs: list[float]
+) -> list[Variant]:
+    """Per training stage and (K, lr): the stage at that setting, evaluated on its method.
+    The stage's declared setting reuses the pipeline's own checkpoints."""
+    variants = []
+    for name in stages:
+        params = spec["stages"][name].get("params") or {}
+        config = params.get("policy_config") or {}
+        ks = components if config.get("head") == "mdn" else [None]
+        for k in ks:
+            for lr in lrs:
+                overrides: dict = {}
+                if lr != params.get("lr", 1e-3):
+                    overrides["lr"] = lr
+                if k is not None and k != config.get("mdn_components", 10):
+                    overrides["policy_config"] = {"mdn_components": k}
+                label = f"{name}_lr{lr:g}" + (f"_k{k}" if k is not None else "")
+                variants.append(
+                    Variant(label, {name: overrides} if overrides else {}, (params["policy"],))
+                )
+    return variants
+
+
+def run_variants(
+    variants: list[Variant],
+    target: str,
+    config: str = "stages.yaml",
+    preset: str = "default",
+    out: str = "outputs",
+) -> dict[str, dict]:
+    """Run every variant's meta_val scoring; returns {variant: its results file}."""
+    spec, scores = variant_spec(yaml.safe_load(Path(config).read_text()), target, variants)
+    with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=".", delete=False) as f:
+        yaml.safe_dump(spec, f, sort_keys=False)
+        path = Path(f.name)
+    try:
+        paths = run(load_config(path, preset), Path(out), targets=scores)
+    finally:
+        path.unlink()
+    return {
+        v.name: json.loads((paths[stage] / "meta" / RESULTS_FILE).read_text())
+        for v, stage in zip(variants, scores, strict=True)
+    }
+
+
+def table(results: dict[str, dict]) -> dict[str, dict[str, dict]]:
+    """{variant: {method: {mean, ci95}}} of the variants' meta_val results."""
+    out = {}
+    for name, result in results.items():
+        suite = next(k for k in result if k not in SECTIONS)
+        out[name] = {
+            m: {"mean": r["mean"], "ci95": r["ci95"]}
+            for m, r in result[suite].items()
+            if m != "expert"
+        }
+    return out
+
+
+def print_table(rows: dict[str, dict[str, dict]], preset: str) -> None:
+    methods = sorted({m for row in rows.values() for m in row})
+    print(f"meta_val ({preset} preset): mean per method")
+    print(f"{'variant':<36}" + "".join(f"{m:>12}" for m in methods))
+    for name, row in rows.items():
+        print(
+            f"{name:<36}"
+            + "".join(f"{row[m]['mean']:>12.3f}" if m in row else f"{'':>12}" for m in methods)
+        )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("variants", nargs="*", help="name[:stage.key=value,...]")
+    parser.add_argument("--target", default="gripper_eval", help="the scoring stage")
+    parser.add_argument("--sweep", nargs="*", default=[], help="training stages to sweep")
+    parser.add_argument("--components", type=int, nargs="+", default=[10, 20])
+    parser.add_argument("--lrs", type=float, nargs="+", default=[1e-3, 3.16e-3, 1e-2])
+    parser.add_argument("--preset", default="default")
+    parser.add_argument("--out", default="outputs")
+    parser.add_argument("--json", type=Path, help="also write the table here")
+    parser.add_argument("-c", "--config", default="stages.yaml")
+    args = parser.parse_args()
+    spec = yaml.safe_load(Path(args.config).read_text())
+    variants = [parse_variant(v) for v in args.variants]
+    variants += sweep_variants(spec, args.sweep, args.components, args.lrs)
+    if not variants:
+        raise SystemExit("give variants or --sweep STAGE ...")
+    rows = table(run_variants(variants, args.target, args.config, args.preset, args.out))
+    print_table(rows, args.preset)
+    if args.json:
+        args.json.write_text(json.dumps({"preset": args.preset, "meta_val": rows}, indent=1))
+
+
+if __name__ == "__main__":
+    main()

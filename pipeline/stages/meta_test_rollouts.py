@@ -1,0 +1,246 @@
+"""Meta-test rollouts (paper Algorithm 2): every episode of BC, MIL, WTL's trial and re-trial
+and the scripted expert on the held-out tasks, and of each training snapshot on the
+learning-curve tasks, as one LeRobot dataset. Nothing is scored here (``score_meta_test``
+computes the results from this dataset), so rescoring or replotting re-runs no episode.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from data_cards import render_card
+from pipeline.checkpoints import load_seeds, resolve_device, seed_paths, snapshot_paths
+from pipeline.episode_bank import load_episode_bank
+from pipeline.lerobot_io import constant_column, episode_writer
+from pipeline.meta_test import (
+    Demos,
+    MetaTestResult,
+    demos_of,
+    pad_episodes,
+    protocol_seeds,
+    run_meta_test,
+)
+from pipeline.methods import PHASES, POLICY_METHODS, code_labels, method
+from pipeline.registry import stage
+from pipeline.rollout import Episode, image_observations, make_vector_env
+from pipeline.suites import get_suite
+from pipeline.tasks import TaskRecord, split_ranges, write_tasks
+from policies.factory import load_policy
+
+FINAL = -1  # `snapshot_step` of the final checkpoints' episodes (the meta-test result)
+
+ROLLOUT_FEATURES = {
+    name: {"dtype": dtype, "shape": (1,), "names": None}
+    for name, dtype in [
+        ("method", "int64"),
+        ("phase", "int64"),
+        ("policy_seed", "int64"),
+        ("snapshot_step", "int64"),
+        ("cond_episode_index", "int64"),
+        ("trial_episode_index", "int64"),
+        ("episode_return", "float32"),
+    ]
+}
+ROLLOUT_DOCS = {
+    "method": ", ".join(f"{code} = {name}" for code, name in code_labels().items()),
+    "phase": ", ".join(f"{i} = {p}" for i, p in enumerate(PHASES)),
+    "policy_seed": "training seed of the evaluated policy (-1: the expert)",
+    "snapshot_step": "-1: the final checkpoint on every task (the meta-test result); n: the "
+    "snapshot after n training steps, on the learning-curve tasks",
+    "cond_episode_index": "the demonstration (episode of the demos dataset) conditioned on",
+    "trial_episode_index": "for re-trials: the episode of this dataset that was the trial "
+    "(-1: none)",
+    "episode_return": "the whole episode's return",
+}
+
+
+@dataclass
+class RolloutsParams:
+    split: str = "meta_test"
+    n_tasks: int = 0  # 0: every task of the split
+    curve_tasks: int = 50  # tasks per learning-curve point (the paper: 50)
+    batch_envs: int = 200
+    device: str = "auto"  # auto: the GPU when present
+    seed: int = 0
+
+
+def conditioning_demos(bank, split: str, n_tasks: int) -> Demos:
+    """Each ``split`` task's first demonstration (the first ``n_tasks`` tasks; 0: all)."""
+    tasks = bank.tasks_in(split)
+    if not tasks:
+        raise ValueError(f"meta_test_rollouts.split: no {split!r} tasks in the demos dataset")
+    tasks = tasks[:n_tasks] if n_tasks > 0 else tasks
+    return demos_of(bank, tasks, [t.episodes[0] for t in tasks])
+
+
+def evaluated_methods(inputs: dict) -> list[str]:
+    methods = [m for m in POLICY_METHODS if m in inputs]
+    if not methods:
+        raise ValueError(f"meta_test_rollouts: bind at least one of {list(POLICY_METHODS)}")
+    for name in methods:
+        needs = method(name).needs
+        if needs and needs not in inputs:
+            raise ValueError(f"meta_test_rollouts: {name!r} re-tries after {needs!r}: bind it too")
+    return methods
+
+
+def common_seeds(inputs: dict, methods: list[str]) -> list[int]:
+    per_method = {m: set(seed_paths(inputs[m])) for m in methods}
+    seeds = set.intersection(*per_method.values())
+    if not seeds or any(s != seeds for s in per_method.values()):
+        raise ValueError(
+            f"meta_test_rollouts: the checkpoints' training seeds differ: {per_method}"
+        )
+    return sorted(seeds)
+
+
+@dataclass
+class Run:
+    """One method's episodes to write: whose, at which snapshot, of which tasks."""
+
+    seed: int  # policy seed (-1: the expert)
+    method: str
+    step: int  # snapshot step, FINAL for the final checkpoints
+    episodes: list[Episode]
+    demos: Demos
+    trial_step: int = FINAL  # re-trials: the step of the trial policy's run they re-try after
+
+
+def result_runs(seed: int, result: MetaTestResult, demos: Demos) -> list[Run]:
+    return [Run(seed, name, FINAL, episodes, demos) for name, episodes in result.episodes.items()]
+
+
+def curve_runs(suite, envs, inputs, methods, demos: Demos, seeds, params) -> list[Run]:
+    """Every snapshot of every method on the first ``curve_tasks`` tasks. pi_II's snapshots
+    re-try after the final pi_I's trial: the episodes of pi_I's last snapshot."""
+    small = demos.subset(np.arange(min(params.curve_tasks, len(demos))))
+    device = resolve_device(params.device)
+    runs = []
+    for seed in seeds:
+        trials, trial_step = None, FINAL
+        for name in methods:
+            snapshots = snapshot_paths(seed_paths(inputs[name])[seed])
+            for step, path in snapshots.items():
+                policy = load_policy(path, method(name).policy_type, device)
+                episodes = run_meta_test(
+                    suite,
+                    envs,
+                    small,
+                    {name: policy},
+                    protocol_seeds(params.seed, small.task_ids),
+                    include_expert=False,
+                    trials=trials if name == "wtl" else None,
+                ).episodes[name]
+                runs.append(Run(seed, name, step, episodes, small, trial_step))
+                if name == "wtl_trial" and step == max(snapshots):
+                    trials, trial_step = pad_episodes(episodes, suite.policy_view), step
+    return runs
+
+
+@stage(
+    "meta_test_rollouts",
+    params=RolloutsParams,
+    output="dataset",
+    inputs=("demos",),
+    optional_inputs=POLICY_METHODS,
+)
+def meta_test_rollouts(params: RolloutsParams, ctx) -> None:
+    methods = evaluated_methods(ctx.inputs)
+    seeds = common_seeds(ctx.inputs, methods)
+    finals = {s: {} for s in seeds}
+    for name in methods:
+        loaded = load_seeds(ctx.inputs[name], method(name).policy_type, params.device)
+        for seed, policy in loaded.items():
+            finals[seed][name] = policy
+    vision = any(p.config.uses_images for f in finals.values() for p in f.values())
+    bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=vision)
+    suite = get_suite(bank.header["env_id"])
+    demos = conditioning_demos(bank, params.split, params.n_tasks)
+    envs = make_vector_env(
+        suite.env_id, min(params.batch_envs, len(demos)), **image_observations(vision)
+    )
+    bar = ctx.progress(len(demos) * (1 + len(methods) * len(seeds)), "meta-test", unit="ep")
+    runs = []
+    for i, seed in enumerate(seeds):
+        result = run_meta_test(
+            suite,
+            envs,
+            demos,
+            finals[seed],
+            protocol_seeds(params.seed, demos.task_ids),
+            include_expert=(i == 0),
+            on_batch=bar.update,
+        )
+        if i == 0:
+            runs.append(Run(-1, "expert", FINAL, result.episodes.pop("expert"), demos))
+        runs += result_runs(seed, result, demos)
+    runs += curve_runs(suite, envs, ctx.inputs, methods, demos, seeds, params)
+    envs.close()
+    write_rollouts(ctx, suite, bank, demos, runs, vision, params.split)
+
+
+def write_rollouts(ctx, suite, bank, demos: Demos, runs: list[Run], vision: bool, split) -> None:
+    """Every run's episodes, trials before the re-trials that used them."""
+    features = suite.features(ROLLOUT_FEATURES, images=vision)
+    writer = episode_writer(ctx.output, f"wtl/{ctx.stage}", suite, features, vision)
+    descriptions = {t.task_id: t.description for t in bank.tasks}
+    records = {
+        int(t): TaskRecord(int(t), split, f, descriptions[int(t)])
+        for t, f in zip(demos.task_ids, demos.facts, strict=True)
+    }
+    trial_index: dict[tuple[int, int, int], int] = {}  # (seed, step, task) -> trial episode
+    for run in runs:
+        for i, episode in enumerate(run.episodes):
+            task_id = int(run.demos.task_ids[i])
+            trial = -1
+            if run.method == "wtl_trial":
+                trial_index[(run.seed, run.step, task_id)] = writer.num_episodes
+            elif run.method == "wtl":
+                trial = trial_index[(run.seed, run.trial_step, task_id)]
+            n = episode.length
+            extra = {
+                "method": method(run.method).code,
+                "phase": PHASES.index(method(run.method).phase),
+                "policy_seed": run.seed,
+                "snapshot_step": run.step,
+                "cond_episode_index": int(run.demos.source_episodes[i]),
+                "trial_episode_index": trial,
+            }
+            frames = suite.episode_frames(
+                episode,
+                records[task_id],
+                0,
+                **{k: constant_column(v, n, np.int64) for k, v in extra.items()},
+                episode_return=constant_column(episode.ret, n, np.float32),
+            )
+            records[task_id].episodes.append(writer.num_episodes)
+            writer.add_episode(frames, records[task_id].description)
+    ordered = list(records.values())
+    writer.finalize(splits=split_ranges(ordered))
+    write_tasks(
+        ctx.output, suite.env_id, ordered, kind="evaluation_rollouts", methods=method_names()
+    )
+    render_card(
+        ctx.output,
+        repo_id=f"wtl/{ctx.stage}",
+        title=f"Watch-Try-Learn meta-test rollouts ({suite.env_id})",
+        description=(
+            f"Every episode of the meta-test protocol (paper Algorithm 2) on {len(demos)} "
+            f"held-out {split} tasks, for every training seed: for each task one "
+            "demonstration, WTL's trial with pi_I (phase `trial`), its re-trial with pi_II "
+            "(phase `retrial`), and one episode each of BC, MIL and the scripted expert "
+            "(`snapshot_step` -1); and every training snapshot's episodes on the "
+            "learning-curve tasks. The scoring stage computes the results from this dataset."
+        ),
+        lineage=ctx.lineage,
+        feature_docs={**suite.feature_docs, **ROLLOUT_DOCS},
+        tags=["evaluation"],
+    )
+
+
+def method_names() -> list[str]:
+    """``method`` codes 0..n -> names (the task table's ``methods``, index = code)."""
+    labels = code_labels()
+    return [labels[code] for code in range(max(labels) + 1)]

@@ -1,0 +1,62 @@
+"""Checking a value read from YAML against a dataclass field's type hint (stages.yaml params,
+policy configs): the one place that says what ``int``, ``list[int]`` or a ``Literal`` accept."""
+
+from __future__ import annotations
+
+import types
+import typing
+from typing import Any
+
+
+def matches(value: Any, expected: Any) -> bool:
+    origin = typing.get_origin(expected)
+    args = typing.get_args(expected)
+    if expected is Any:
+        return True
+    if origin in (typing.Union, types.UnionType):
+        return any(matches(value, arg) for arg in args)
+    if expected is type(None):
+        return value is None
+    if origin in (list, tuple):
+        if not isinstance(value, list | tuple):
+            return False
+        item_type = args[0] if args else Any
+        return all(matches(item, item_type) for item in value)
+    if origin is dict:
+        return isinstance(value, dict) and all(matches(v, args[1]) for v in value.values())
+    if origin is typing.Literal:
+        return value in args
+    if expected is float:
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    if expected is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if not isinstance(expected, type):
+        return True  # a hint we cannot check (a type variable, a string): the class checks
+    return isinstance(value, expected)
+
+
+def type_name(expected: Any) -> str:
+    if typing.get_origin(expected) is typing.Literal:
+        return "one of " + ", ".join(map(repr, typing.get_args(expected)))
+    return getattr(expected, "__name__", None) or str(expected).replace("typing.", "")
+
+
+def check_fields(values: dict[str, Any], cls: type, allowed: set[str], what: str) -> None:
+    """Raise ``FieldError`` for the first key of ``values`` not in ``allowed`` or whose value
+    does not match ``cls``'s type hint."""
+    hints = typing.get_type_hints(cls)
+    for key, value in values.items():
+        if key not in allowed:
+            raise FieldError(key, f"unknown key of {what}; known: {sorted(allowed)}")
+        if not matches(value, hints[key]):
+            raise FieldError(
+                key, f"expected {type_name(hints[key])}, got {value!r} ({type(value).__name__})"
+            )
+
+
+class FieldError(ValueError):
+    """A bad field value; ``key`` names the field (a dotted path below the checked mapping)."""
+
+    def __init__(self, key: str, message: str):
+        super().__init__(f"{key}: {message}")
+        self.key, self.message = key, message
