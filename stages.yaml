@@ -199,10 +199,10 @@ stages:
     params:
       summary_recording: true
 
-  gripper_bc_sac:
+  gripper_sac_finetune:
     fn: finetune_sac
-    description: BC + SAC, RL fine-tuning per meta-test task, against WTL's one trial (Fig. 9)
-    deps: {demos: gripper_demos, bc: gripper_bc, rollouts: gripper_rollouts}
+    description: BC + SAC, RL fine-tuning of the BC policy per meta-test task, per trial budget
+    deps: {demos: gripper_demos, bc: gripper_bc}
     # CPU-sized (~35 min on 2 cores): 8 meta-test tasks (2 per family), one agent each
     # from BC seed 0, up to 500 trials; the `paper` preset has the paper's scale
     params:
@@ -212,6 +212,11 @@ stages:
       agents_per_task: 1
       eval_episodes: 10
       seed: 0
+
+  gripper_bc_sac:
+    fn: score_bc_sac
+    description: BC + SAC's success per trial budget against WTL's one trial (Table 1, Fig. 9)
+    deps: {finetune: gripper_sac_finetune, rollouts: gripper_rollouts}
 
 presets:
   default: {}
@@ -232,7 +237,7 @@ presets:
     gripper_trials: {trials_per_task: 1, batch_envs: 16}
     gripper_wtl: *gripper_smoke
     gripper_rollouts: {curve_tasks: 4, batch_envs: 8}
-    gripper_bc_sac: {n_tasks: 2, budgets: [0, 2], eval_episodes: 2, batch_size: 32, workers: 1}
+    gripper_sac_finetune: {n_tasks: 2, budgets: [0, 2], eval_episodes: 2, batch_size: 32, workers: 1}
   # The gripper vision pipeline (`wtl run --preset vision gripper_eval`): the same stages,
   # the scene camera in every dataset, policies that see the 100x100 view and the 7-D gripper
   # state (spatial-softmax keypoints; separate vision nets for the actor and the embeddings).
@@ -311,7 +316,7 @@ presets:
     gripper_trials: {trials_per_task: 1}
     gripper_wtl: *gripper_paper
     # all 40 meta-test tasks, 4 agents per task (appendix C.4), up to 3,000 trials each
-    gripper_bc_sac:
+    gripper_sac_finetune:
       n_tasks: 40
       agents_per_task: 4
       budgets: [0, 1, 10, 100, 300, 1000, 1500, 2000, 2500, 3000]

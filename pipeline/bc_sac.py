@@ -91,7 +91,31 @@ class SACSettings:
     ent_coef: str = "auto_0.1"
     critic_hidden: tuple[int, ...] = (256, 256)
     log_std_init: float = -2.0
+    # training episodes in which only the critics learn (the actor and the entropy
+    # coefficient stay as BC left them): an untrained critic's gradients would first undo BC
+    critic_warmup_trials: int = 0
     device: str = "cpu"
+
+
+class WarmupSAC(SAC):
+    """SAC whose actor and entropy coefficient stay fixed for the first
+    ``critic_warmup_trials`` training episodes, then learn from a fresh optimizer state."""
+
+    critic_warmup_trials: int = 0
+
+    def _update_learning_rate(self, optimizers) -> None:
+        super()._update_learning_rate(optimizers)
+        frozen = [self.actor.optimizer]
+        if self.ent_coef_optimizer is not None:
+            frozen.append(self.ent_coef_optimizer)
+        if self._episode_num < self.critic_warmup_trials:
+            for optimizer in frozen:
+                for group in optimizer.param_groups:
+                    group["lr"] = 0.0
+        elif not getattr(self, "_warmed_up", False):
+            self._warmed_up = True
+            for optimizer in frozen:  # no moments left from gradients of the untrained critic
+                optimizer.state.clear()
 
 
 class _EpisodeBudgets(BaseCallback):
@@ -135,7 +159,7 @@ def finetune_on_task(
     train_env = FixedTask(gym.make(env_id), task)
     eval_env = FixedTask(gym.make(env_id), task)
     train_env.reset(seed=seed)
-    model = SAC(
+    model = WarmupSAC(
         BCSACPolicy,
         train_env,
         learning_rate=settings.learning_rate,
@@ -154,6 +178,7 @@ def finetune_on_task(
         device=settings.device,
         verbose=0,
     )
+    model.critic_warmup_trials = settings.critic_warmup_trials
 
     def measure() -> float:
         return _success_rate(model, eval_env, eval_seeds)

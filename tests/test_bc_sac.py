@@ -68,3 +68,16 @@ def test_finetuning_counts_trials_and_updates_the_bc_weights():
     assert all(0.0 <= v <= 1.0 for v in out["success_at_budget"].values())
     assert len(out["training_episode_success"]) == 2  # stopped after the largest budget
     assert any(not torch.equal(a, b) for a, b in zip(before, bc.parameters(), strict=True))
+
+
+def test_critic_warmup_keeps_the_bc_actor_until_it_ends():
+    _, task = task_suite()[0]
+    bc = _bc(_state_dim())
+    before = [p.detach().clone() for p in bc.parameters()]
+    warm = SACSettings(batch_size=16, critic_hidden=(16,), critic_warmup_trials=2)
+    finetune_on_task(bc, ENV_ID, task, [0, 2], [0], seed=0, settings=warm)
+    assert all(torch.equal(a, b) for a, b in zip(before, bc.parameters(), strict=True))
+    # one warm-up trial of two: the actor learns in the second
+    warm = SACSettings(batch_size=16, critic_hidden=(16,), critic_warmup_trials=1)
+    finetune_on_task(bc, ENV_ID, task, [0, 2], [0], seed=0, settings=warm)
+    assert any(not torch.equal(a, b) for a, b in zip(before, bc.parameters(), strict=True))

@@ -123,7 +123,7 @@ def test_bc_sac_success_per_trial_budget_against_wtls_one_trial(smoke_pipeline, 
 
     config, out, paths = smoke_pipeline
     paths = run(config, out, ["gripper_bc_sac"], quiet=True, log=lambda *_: None)
-    params = config.stages["gripper_bc_sac"].params
+    params = config.stages["gripper_sac_finetune"].params
     assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
     row = json.loads(capsys.readouterr().out)["gripper_state"]["bc_sac"]
     assert [p["trials"] for p in row["per_budget"]] == sorted(params["budgets"])
@@ -135,7 +135,8 @@ def test_bc_sac_success_per_trial_budget_against_wtls_one_trial(smoke_pipeline, 
     match = row["trials_to_match_wtl"]
     reached = [p["trials"] for p in row["per_budget"] if p["mean"] >= row["wtl_one_trial"]["mean"]]
     assert match == (reached[0] if reached else None)
-    episodes = (paths["gripper_bc_sac"] / "meta" / "bc_sac_episodes.csv").read_text().splitlines()
+    csv = paths["gripper_sac_finetune"] / "meta" / "bc_sac_episodes.csv"
+    episodes = csv.read_text().splitlines()
     assert len(episodes) == 1 + params["n_tasks"] * max(params["budgets"])  # header + trials
     assert (paths["gripper_bc_sac"] / "figure9.png").stat().st_size > 1000
     assert main(["results", "--preset", "smoke", "--out", str(out)]) == 0

@@ -262,6 +262,33 @@ def test_a_preset_unbinds_an_optional_input_or_rebinds_one(tmp_path):
             "    params: {conditioning_demo: second}\n",
             "stages.a.params.conditioning_demo: expected one of 'first', 'any', got 'second'",
         ),
+        # a training stage's policy_config is the policy's own config, checked at load
+        (
+            "stages:\n  a:\n    fn: train_policy\n    deps: {demos: a}\n"
+            "    params: {policy: mil, policy_config: {demo_embeding: temporal_conv}}\n",
+            "stages.a.params.policy_config.demo_embeding: unknown key of policy 'wtl_mil'",
+        ),
+        (
+            "stages:\n  a:\n    fn: train_policy\n    deps: {demos: a}\n"
+            "    params: {policy: mil, policy_config: {head: mdx}}\n",
+            "stages.a.params.policy_config.head: expected one of 'mse', 'gaussian', 'mdn'",
+        ),
+        (
+            "stages:\n  a:\n    fn: train_policy\n    deps: {demos: a}\n"
+            "    params: {policy: mil}\npresets:\n  p:\n    a: {policy_config: {keypoints: 1.5}}\n",
+            "presets.p.a.policy_config.keypoints: expected int",
+        ),
+        (
+            "stages:\n  a:\n    fn: train_retrial\n    deps: {demos: a, trials: a}\n"
+            "    params: {policy: mil}\n",
+            "stages.a.params.policy: expected one of 'wtl', got 'mil'",
+        ),
+        (
+            "stages:\n  a:\n    fn: train_policy\n    deps: {demos: a}\n    params:\n"
+            "      policy: bc\n      policy_config: {trial_embedding: temporal_conv, "
+            "trial_conv_demo: steps}\n",
+            "stages.a.params.policy_config: BCConfig.trial_conv_demo: 'steps' pairs",
+        ),
     ],
 )
 def test_bad_config_errors_name_file_and_key(tmp_path, text, message):
@@ -271,11 +298,22 @@ def test_bad_config_errors_name_file_and_key(tmp_path, text, message):
     assert str(path) in str(err.value) and message in str(err.value)
 
 
-def test_cli_bad_config_writes_nothing(tmp_path, capsys):
-    path = write(tmp_path, "stages:\n  a:\n    fn: toy_source\n    params: {n: 1.5}\n")
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("stages:\n  a:\n    fn: toy_source\n    params: {n: 1.5}\n", "stages.a.params.n"),
+        (
+            "stages:\n  d:\n    fn: reacher_demos\n  a:\n    fn: train_policy\n"
+            "    deps: {demos: d}\n    params: {policy: bc, policy_config: {hiden_dims: [8]}}\n",
+            "stages.a.params.policy_config.hiden_dims",
+        ),
+    ],
+)
+def test_cli_bad_config_writes_nothing(tmp_path, capsys, text, message):
+    path = write(tmp_path, text)
     out = tmp_path / "out"
     assert main(["run", "-c", str(path), "--out", str(out), "--quiet"]) == 2
-    assert "stages.a.params.n: expected int" in capsys.readouterr().err
+    assert message in capsys.readouterr().err
     assert not out.exists()
 
 
@@ -303,3 +341,16 @@ def test_cli_status_and_stages_and_gc(tmp_path, capsys):
     assert main(["gc", "-c", str(path), "--out", str(out)]) == 0
     assert not (out / "source" / old_version).exists()
     assert (out / "source" / stage_versions(load_config(path))["source"]["version"]).exists()
+
+
+def test_stage_modules_know_no_robot():
+    """docs/ARCHITECTURE.md's rule: stage modules import no env module; robot facts reach
+    them through pipeline.suites (a suite's demos stage imports its suite module)."""
+    from conftest import ROOT
+
+    from pipeline.code_version import _imports
+
+    for path in sorted((ROOT / "pipeline" / "stages").glob("*.py")):
+        name = f"pipeline.stages.{path.stem}"
+        direct = {m for m in _imports(name, path) if m == "env" or m.startswith("env.")}
+        assert not direct, (path.name, direct)

@@ -1,11 +1,11 @@
-"""BC + SAC (paper Table 1, appendix C.4): how many trials per task RL fine-tuning of the BC
-policy needs to match WTL's one trial.
+"""BC + SAC (paper Table 1, appendix C.4): RL fine-tuning of the BC policy per meta-test
+task, measured after each trial budget.
 
 Per meta-test task of a subset, per BC seed and agent: SAC (Stable-Baselines3) from the BC
 actor on the task's sparse reward (pipeline.bc_sac), the deterministic actor's success
-measured on the same held-out episodes of the task after each trial budget. Writes the
-comparison to ``meta/wtl_results.json`` (``bc_sac`` beside the evaluation's methods),
-``figure9.png`` and every training episode's success (``meta/bc_sac_episodes.csv``).
+measured on the same held-out episodes of the task after each trial budget. Writes every
+agent's success per budget (``meta/bc_sac_runs.json``) and every training episode's success
+(``meta/bc_sac_episodes.csv``); ``score_bc_sac`` compares them with WTL's one trial.
 """
 
 from __future__ import annotations
@@ -17,21 +17,15 @@ from dataclasses import asdict, dataclass, field, fields
 from multiprocessing import get_context
 from pathlib import Path
 
-import numpy as np
-
 from pipeline.bc_sac import SACSettings, finetune_on_task
 from pipeline.checkpoints import seed_paths
-from pipeline.episode_bank import load_episode_bank
 from pipeline.methods import method
-from pipeline.plots import trial_budget_plot
 from pipeline.registry import stage
-from pipeline.results import RESULTS_FILE, results_key
 from pipeline.rollout import episode_seed
-from pipeline.scoring import ROLLOUT_COLUMNS, Grids
-from pipeline.seeds import stream_rng
-from pipeline.statistics import REPLICATES, interval
 from pipeline.suites import get_suite
 from pipeline.tasks import read_tasks
+
+RUNS_FILE = "bc_sac_runs.json"
 
 
 @dataclass
@@ -52,7 +46,7 @@ class FinetuneSACParams(SACSettings):
     "finetune_sac",
     params=FinetuneSACParams,
     output="results",
-    inputs=("demos", "bc", "rollouts"),
+    inputs=("demos", "bc"),
 )
 def finetune_sac(params: FinetuneSACParams, ctx) -> None:
     header, records = read_tasks(ctx.inputs["demos"])
@@ -91,20 +85,17 @@ def finetune_sac(params: FinetuneSACParams, ctx) -> None:
         runs.append(run)
         bar.update(1)
 
-    rng = stream_rng("bootstrap", params.seed)
-    wtl = wtl_one_trial(ctx.inputs["rollouts"], [t.task_id for t in tasks], rng)
-    row = budget_summary(runs, params.budgets, wtl, rng)
     (ctx.output / "meta").mkdir(parents=True, exist_ok=True)
-    (ctx.output / "meta" / RESULTS_FILE).write_text(
-        json.dumps({results_key(suite): {"bc_sac": row}}, indent=2) + "\n"
-    )
+    body = {
+        "env_id": suite.env_id,
+        "split": params.split,
+        "budgets": sorted(set(params.budgets)),
+        "runs": [
+            {"key": list(r["key"]), "success_at_budget": r["success_at_budget"]} for r in runs
+        ],
+    }
+    (ctx.output / "meta" / RUNS_FILE).write_text(json.dumps(body, indent=1) + "\n")
     _write_episodes(ctx.output / "meta" / "bc_sac_episodes.csv", runs)
-    trial_budget_plot(
-        row,
-        ctx.output / "figure9.png",
-        title=f"{results_key(suite)}: BC + SAC on {len(tasks)} {params.split} tasks "
-        "vs WTL's one trial",
-    )
 
 
 def task_subset(tasks: list, suite, n_tasks: int) -> list:
@@ -149,50 +140,6 @@ def _finetune_job(job: dict) -> dict:
         SACSettings(**job["settings"]),
     )
     return {"key": job["key"], **out}
-
-
-def wtl_one_trial(rollouts: Path, task_ids: list[int], rng) -> dict:
-    """WTL's re-trial success (after one demo and one trial) on the same tasks, every
-    training seed, from the meta-test rollouts dataset."""
-    bank = load_episode_bank(rollouts, extra=ROLLOUT_COLUMNS)
-    grids = Grids(bank, get_suite(bank.header["env_id"]))
-    values, tasks, seeds = grids.grid("wtl")
-    keep = np.isin(tasks, task_ids)
-    if not keep.any():
-        raise ValueError(f"{rollouts}: no WTL re-trials of tasks {task_ids}")
-    return {
-        **interval(values[keep], "success_rate", REPLICATES, rng),
-        "n_tasks": int(keep.sum()),
-        "n_seeds": len(seeds),
-        "episodes": int(values[keep].size),
-    }
-
-
-def budget_summary(runs: list[dict], budgets: list[int], wtl: dict, rng) -> dict:
-    """Success per trial budget as a (task, agent) grid (an agent: one BC seed's SAC run);
-    the headline is the largest budget; ``trials_to_match_wtl`` the smallest budget whose
-    mean reaches WTL's."""
-    tasks = sorted({run["key"][0] for run in runs})
-    agents = sorted({run["key"][1:] for run in runs})
-    per_budget = []
-    for budget in sorted(set(budgets)):
-        values = np.zeros((len(tasks), len(agents)))
-        for run in runs:
-            task, agent = tasks.index(run["key"][0]), agents.index(run["key"][1:])
-            values[task, agent] = run["success_at_budget"][budget]
-        row = interval(values, "success_rate", REPLICATES, rng)
-        per_budget.append({"trials": budget, **row, "n_tasks": len(tasks), "n_seeds": len(agents)})
-    reached = [b["trials"] for b in per_budget if b["mean"] >= wtl["mean"]]
-    headline = per_budget[-1]
-    return {
-        **headline,
-        "metric": "success_rate",
-        "trials": headline["trials"],
-        "agents": len(runs),
-        "per_budget": per_budget,
-        "wtl_one_trial": wtl,
-        "trials_to_match_wtl": reached[0] if reached else None,
-    }
 
 
 def _write_episodes(path: Path, runs: list[dict]) -> None:

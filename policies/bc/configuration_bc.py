@@ -6,12 +6,17 @@ from dataclasses import dataclass
 
 from lerobot.configs import PreTrainedConfig
 
-from policies.contextual.configuration_contextual import ContextualPolicyConfig
+from policies.contextual.configuration_contextual import (
+    ContextualPolicyConfig,
+    DemoEmbedding,
+    Head,
+    TrialEmbedding,
+)
 
 
 @PreTrainedConfig.register_subclass("wtl_bc")
 @dataclass
 class BCConfig(ContextualPolicyConfig):
-    demo_embedding: str = "none"
-    trial_embedding: str = "none"
-    head: str = "mse"
+    demo_embedding: DemoEmbedding = "none"
+    trial_embedding: TrialEmbedding = "none"
+    head: Head = "mse"

@@ -7,12 +7,17 @@ from dataclasses import dataclass
 
 from lerobot.configs import PreTrainedConfig
 
-from policies.contextual.configuration_contextual import ContextualPolicyConfig
+from policies.contextual.configuration_contextual import (
+    ContextualPolicyConfig,
+    DemoEmbedding,
+    Head,
+    TrialEmbedding,
+)
 
 
 @PreTrainedConfig.register_subclass("wtl_mil")
 @dataclass
 class MILConfig(ContextualPolicyConfig):
-    demo_embedding: str = "last_state"
-    trial_embedding: str = "none"
-    head: str = "mse"
+    demo_embedding: DemoEmbedding = "last_state"
+    trial_embedding: TrialEmbedding = "none"
+    head: Head = "mse"

@@ -19,15 +19,20 @@ from dataclasses import dataclass
 
 from lerobot.configs import PreTrainedConfig
 
-from policies.contextual.configuration_contextual import ContextualPolicyConfig
+from policies.contextual.configuration_contextual import (
+    ContextualPolicyConfig,
+    DemoEmbedding,
+    Head,
+    TrialEmbedding,
+)
 
 
 @PreTrainedConfig.register_subclass("wtl_mil_maml")
 @dataclass
 class MAMLMILConfig(ContextualPolicyConfig):
-    demo_embedding: str = "gradient"
-    trial_embedding: str = "none"
-    head: str = "mse"
+    demo_embedding: DemoEmbedding = "gradient"
+    trial_embedding: TrialEmbedding = "none"
+    head: Head = "mse"
     inner_steps: int = 1
     inner_lr: float = 0.01
     inner_grad_clip: float = 10.0

@@ -7,13 +7,18 @@ from dataclasses import dataclass
 
 from lerobot.configs import PreTrainedConfig
 
-from policies.contextual.configuration_contextual import ContextualPolicyConfig
+from policies.contextual.configuration_contextual import (
+    ContextualPolicyConfig,
+    DemoEmbedding,
+    Head,
+    TrialEmbedding,
+)
 
 
 @PreTrainedConfig.register_subclass("wtl_trial")
 @dataclass
 class WTLTrialConfig(ContextualPolicyConfig):
-    demo_embedding: str = "last_state"
-    trial_embedding: str = "none"
-    head: str = "gaussian"
+    demo_embedding: DemoEmbedding = "last_state"
+    trial_embedding: TrialEmbedding = "none"
+    head: Head = "gaussian"
     sample_actions: bool = True
