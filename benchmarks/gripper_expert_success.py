@@ -18,7 +18,8 @@ import numpy as np
 from env.gripper.expert import GripperExpert
 from env.gripper.outcomes import classify
 from env.gripper.tasks import ARRANGEMENTS, FAMILIES, TASK_TYPES, task_suite
-from pipeline.rollout import episode_seed, make_vector_env, rollout_in_batches
+from pipeline.rollout import make_vector_env, rollout_in_batches
+from pipeline.seeds import stream_seed
 
 
 def main() -> None:
@@ -37,7 +38,7 @@ def main() -> None:
         envs,
         lambda index: expert.batch_policy([jobs[i] for i in index]),
         jobs,
-        [episode_seed(7, i) for i in range(len(jobs))],
+        [stream_seed("demo", 7, i, 0, 0) for i in range(len(jobs))],
         50,
         info_keys=("episode_facts",),
     )

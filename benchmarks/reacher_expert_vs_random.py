@@ -11,7 +11,8 @@ import numpy as np
 
 from env.reacher import MAX_EPISODE_STEPS, ReacherTask
 from env.reacher_expert import ReacherExpert
-from pipeline.rollout import episode_seed, make_vector_env, rollout
+from pipeline.rollout import make_vector_env, rollout
+from pipeline.seeds import stream_seed
 
 
 def main() -> None:
@@ -26,7 +27,7 @@ def main() -> None:
     results = {"expert": [], "random": []}
     for start in range(0, args.tasks, args.batch):
         batch = tasks[start : start + args.batch]
-        seeds = [episode_seed(0, start + i) for i in range(len(batch))]
+        seeds = [stream_seed("demo", 0, start + i, 0, 0) for i in range(len(batch))]
         policies = {
             "expert": expert.batch_policy(batch),
             "random": lambda o, _t: noise.uniform(-1, 1, (len(o), 2)),

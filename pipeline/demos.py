@@ -7,12 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.lerobot_io import episode_writer
-from pipeline.rollout import (
-    episode_seed,
-    image_observations,
-    make_vector_env,
-    rollout_in_batches,
-)
+from pipeline.rollout import image_observations, make_vector_env, rollout_in_batches
+from pipeline.seeds import stream_rng, stream_seed
 from pipeline.suites import Suite
 from pipeline.tasks import SPLITS, TaskRecord, split_ranges, write_tasks
 
@@ -39,19 +35,23 @@ def record_demonstrations(
 ) -> DemoRun:
     """Roll out ``suite``'s expert ``demos_per_task`` times per task and write the dataset.
 
-    Demonstration k of a task runs in ``suite.demonstration_task(facts, k)``; its reset seed
-    depends only on (seed, task id, k) and, for a re-recording after a failure, the attempt.
-    Episodes are written task by task, splits in order.
+    Demonstration k of a task runs in ``suite.demonstration_task(facts, k, rng)`` (``rng``:
+    the ``demonstrator`` stream of (seed, task id, k)); its reset seed and the expert's habits
+    come from the ``demo`` and ``demo_style`` streams of (seed, task id, k, attempt), attempt
+    0 unless a failed demonstration is re-recorded. Episodes are written task by task, splits
+    in order.
     """
     if demos_per_task < 2:
         raise ValueError(f"{ctx.stage}.demos_per_task: meta-training needs at least 2 per task")
     jobs = [(t, k) for t in tasks for k in range(demos_per_task)]
-    env_tasks = [suite.demonstration_task(t.facts, k) for t, k in jobs]
+    env_tasks = [
+        suite.demonstration_task(t.facts, k, stream_rng("demonstrator", seed, t.task_id, k))
+        for t, k in jobs
+    ]
     repo_id = f"wtl/{ctx.stage}"
     features = suite.features(images=images)
     writer = episode_writer(ctx.output, repo_id, suite, features, images)
     env_kwargs = image_observations(images)
-    expert = suite.make_expert(seed)
     envs = make_vector_env(suite.env_id, min(batch_envs, len(jobs)), **env_kwargs)
     bar = ctx.progress(len(jobs), "demos", unit="ep")
     successes: dict[str, list[bool]] = {split: [] for split in SPLITS}
@@ -61,14 +61,15 @@ def record_demonstrations(
     retry_envs = make_vector_env(suite.env_id, min(RETRY_ENVS, width), **env_kwargs)
 
     def demonstrate(index: list[int], attempt: int) -> list:
-        seeds = [episode_seed(seed, jobs[i][0].task_id, jobs[i][1]) for i in index]
-        if attempt:
-            seeds = [episode_seed(s, attempt) for s in seeds]
+        keys = [(seed, jobs[i][0].task_id, jobs[i][1], attempt) for i in index]
+        styles = [stream_seed("demo_style", *k) for k in keys]
         return rollout_in_batches(
             retry_envs if attempt else envs,
-            lambda batch: expert.batch_policy([env_tasks[index[i]] for i in batch]),
+            lambda batch: suite.expert_policy(
+                [env_tasks[index[i]] for i in batch], [styles[i] for i in batch]
+            ),
             [env_tasks[i] for i in index],
-            seeds,
+            [stream_seed("demo", *k) for k in keys],
             suite.max_steps,
             info_keys=suite.info_keys,
         )

@@ -7,6 +7,7 @@ episodes directly rather than frame by frame.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from pipeline.tasks import TaskRecord, read_tasks
 from policies.contextual.episodes import PaddedEpisodes
 
 STATE, ACTION, REWARD, SUCCESS = "observation.state", "action", "next.reward", "next.success"
+DEMONSTRATOR_ACTION = "demonstrator_action"  # a suite's actions in the actor's own body
 
 
 @dataclass(kw_only=True)
@@ -46,7 +48,9 @@ def load_episode_bank(root: Path, extra: tuple[str, ...] = (), images: bool = Fa
     the dataset's camera video into the policies' views (the suite's ``policy_view``)."""
     root = Path(root)
     header, tasks = read_tasks(root)
-    keys = [STATE, ACTION, REWARD, SUCCESS, "episode_index", *extra]
+    info = json.loads((root / "meta" / "info.json").read_text())
+    shown = [DEMONSTRATOR_ACTION] if DEMONSTRATOR_ACTION in info["features"] else []
+    keys = [STATE, ACTION, REWARD, SUCCESS, "episode_index", *shown, *extra]
     data = read_columns(root, keys)
     episode = data["episode_index"]
     n = int(episode.max()) + 1
@@ -72,6 +76,7 @@ def load_episode_bank(root: Path, extra: tuple[str, ...] = (), images: bool = Fa
         views = load_episode_images(root, keys[0], lengths, horizon, view)
     return EpisodeBank(
         images=views,
+        demonstrator_actions=padded(data[DEMONSTRATOR_ACTION]) if shown else None,
         states=padded(data[STATE]),
         actions=padded(data[ACTION]),
         rewards=padded(rewards),

@@ -32,6 +32,7 @@ from pipeline.meta_test import (
 )
 from pipeline.methods import BY_NAME, BY_POLICY_TYPE
 from pipeline.rollout import make_vector_env
+from pipeline.seeds import stream_rng
 from pipeline.suites import get_suite, suite_names
 from policies.factory import PolicyLoadError, checkpoint_type, load_policy
 
@@ -137,7 +138,7 @@ def make_demos(cfg: EvalCommandConfig, suite, envs) -> Demos:
                 f"not of --env.type={cfg.env.type} ({suite.env_id})"
             )
         return conditioning_demos(bank, "meta_test", n)
-    rng = np.random.default_rng(cfg.seed)
+    rng = stream_rng("tasks", cfg.seed)
     facts = [suite.sample_task(rng) for _ in range(n)]
     return record_demos(suite, envs, facts, np.arange(n), cfg.seed)
 

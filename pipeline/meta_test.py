@@ -16,7 +16,8 @@ import numpy as np
 import torch
 
 from env.observations import split_observation
-from pipeline.rollout import Episode, episode_seed, rollout_in_batches
+from pipeline.rollout import Episode, rollout_in_batches
+from pipeline.seeds import small_seed, stream_rng, stream_seed
 from pipeline.suites import Suite
 from policies.contextual.configuration_contextual import IMAGE_SHAPE
 from policies.contextual.context import demo_context, to_tensors, trial_context
@@ -57,19 +58,33 @@ def demos_of(bank, tasks: Sequence, episodes: Sequence[int]) -> Demos:
 
 @dataclass(frozen=True)
 class ProtocolSeeds:
-    """Algorithm 2's reset seeds per task (final episodes, the trial) and the seed of pi_I's
-    action sampling."""
+    """Algorithm 2's seeds: per task the reset seeds of the final episodes and of the trial
+    and the expert's habits; the torch seed of pi_I's action sampling."""
 
     final: list[int]
     trial: list[int]
+    expert_style: list[int]
     actions: int
 
 
-def protocol_seeds(seed: int, task_ids: Sequence[int]) -> ProtocolSeeds:
+def protocol_seeds(
+    seed: int, task_ids: Sequence[int], policy_seed: int = 0, snapshot_step: int | None = None
+) -> ProtocolSeeds:
+    """The meta-test's seed streams, or the learning curve's (``snapshot_step`` given):
+    disjoint from each other and from every demonstration's and trial's (pipeline.seeds)."""
+    tasks = [int(t) for t in task_ids]
+    if snapshot_step is None:
+        return ProtocolSeeds(
+            [stream_seed("meta_test_final", seed, t) for t in tasks],
+            [stream_seed("meta_test_trial", seed, t) for t in tasks],
+            [stream_seed("meta_test_style", seed, t) for t in tasks],
+            small_seed("meta_test_actions", seed, policy_seed),
+        )
     return ProtocolSeeds(
-        [episode_seed(seed, int(t), 1) for t in task_ids],
-        [episode_seed(seed, int(t), 2) for t in task_ids],
-        seed,
+        [stream_seed("curve_final", seed, t) for t in tasks],
+        [stream_seed("curve_trial", seed, t) for t in tasks],
+        [stream_seed("meta_test_style", seed, t) for t in tasks],
+        small_seed("curve_actions", seed, policy_seed, snapshot_step),
     )
 
 
@@ -174,8 +189,13 @@ def run_meta_test(
         )
 
     if include_expert:
-        expert = suite.make_expert(seeds.actions)
-        run("expert", lambda index: expert.batch_policy([tasks[i] for i in index]), seeds.final)
+        run(
+            "expert",
+            lambda index: suite.expert_policy(
+                [tasks[i] for i in index], [seeds.expert_style[i] for i in index]
+            ),
+            seeds.final,
+        )
     for method in SINGLE_EPISODE_METHODS:
         if method in policies:
             run(method, act_fn(policies[method]), seeds.final)
@@ -189,16 +209,26 @@ def run_meta_test(
 
 
 def record_demos(suite: Suite, envs, facts: list[dict], task_ids: np.ndarray, seed: int) -> Demos:
-    """One fresh expert demonstration per task (for evaluating without a demos dataset)."""
-    tasks = [suite.demonstration_task(f, 0) for f in facts]
-    expert = suite.make_expert(seed)
+    """One fresh expert demonstration per task (for evaluating without a demos dataset),
+    from the same seed streams as a demos stage's first demonstration."""
+    keys = [(seed, int(t), 0) for t in task_ids]
+    tasks = [
+        suite.demonstration_task(f, 0, stream_rng("demonstrator", *k))
+        for f, k in zip(facts, keys, strict=True)
+    ]
+    styles = [stream_seed("demo_style", *k, 0) for k in keys]
     episodes = rollout_in_batches(
         envs,
-        lambda index: expert.batch_policy([tasks[i] for i in index]),
+        lambda index: suite.expert_policy([tasks[i] for i in index], [styles[i] for i in index]),
         tasks,
-        [episode_seed(seed, int(t), 0) for t in task_ids],
+        [stream_seed("demo", *k, 0) for k in keys],
         suite.max_steps,
         info_keys=suite.info_keys,
     )
     padded = pad_episodes(episodes, suite.policy_view)
+    if suite.agent_action is not None:  # the demonstrator's body is not the agent's
+        padded.demonstrator_actions = padded.actions.copy()
+        for i, fact in enumerate(facts):
+            agent = suite.task_from_facts(fact)
+            padded.actions[i] = suite.agent_action(padded.actions[i], tasks[i], agent)
     return Demos(list(facts), np.asarray(task_ids), np.full(len(tasks), -1), padded)

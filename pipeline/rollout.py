@@ -130,11 +130,6 @@ def image_observations(images: bool) -> dict[str, str]:
     return {"obs_type": "pixels_agent_pos"} if images else {}
 
 
-def episode_seed(*keys: int) -> int:
-    """A reset seed that depends only on ``keys`` (stage seed, task id, episode number...)."""
-    return int(np.random.SeedSequence(list(keys)).generate_state(1)[0])
-
-
 def rollout_in_batches(
     envs,
     make_act: Callable[[np.ndarray], ActFn],

@@ -7,20 +7,26 @@ scored on. Gymnasium and numpy take seeds of any size (``np.random.SeedSequence`
 
 Streams and their keys (all non-negative ints):
 
-| stream            | keys                                        | used by                    |
-|-------------------|---------------------------------------------|----------------------------|
-| demo              | stage seed, task id, demo k, attempt        | demonstrations (reset)     |
-| demo_style        | stage seed, task id, demo k, attempt        | the expert's habits        |
-| demonstrator      | stage seed, task id, demo k                 | the demonstrator's body    |
-| trial             | stage seed, policy seed, task id, trial l   | Phase I trials (reset)     |
-| trial_actions     | stage seed, policy seed                     | pi_I's sampled actions     |
-| meta_test_trial   | stage seed, task id                         | Algorithm 2's trial        |
-| meta_test_final   | stage seed, task id                         | BC, MIL, expert, re-trial  |
-| meta_test_actions | stage seed, policy seed                     | pi_I's sampled actions     |
-| curve             | stage seed, task id, phase                  | learning-curve episodes    |
-| bc_sac_eval       | stage seed, task id, episode                | BC + SAC's held-out tests  |
-| bc_sac_agent      | stage seed, task id, bc seed, agent         | an SAC agent's own rng     |
-| bootstrap         | stage seed                                  | the scoring stage's resamples |
+| stream             | keys                                       | used by                        |
+|--------------------|--------------------------------------------|--------------------------------|
+| tasks              | stage seed                                 | sampling a suite's tasks       |
+| demo               | stage seed, task id, demo k, attempt       | demonstrations (reset)         |
+| demo_style         | stage seed, task id, demo k, attempt       | the expert's habits in a demo  |
+| demonstrator       | stage seed, task id, demo k                | the demonstrator's own body    |
+| training           | training seed                              | init and batches of a policy   |
+| trial              | stage seed, policy seed, task id, trial l  | Phase I trials (reset)         |
+| trial_actions      | stage seed, policy seed                    | pi_I's sampled actions         |
+| trial_demos        | stage seed                                 | which demo conditions a trial  |
+| meta_test_trial    | stage seed, task id                        | Algorithm 2's trial            |
+| meta_test_final    | stage seed, task id                        | BC, MIL, expert, re-trial      |
+| meta_test_style    | stage seed, task id                        | the expert's habits there      |
+| meta_test_actions  | stage seed, policy seed                    | pi_I's sampled actions there   |
+| curve_trial        | stage seed, task id                        | a snapshot's trial             |
+| curve_final        | stage seed, task id                        | a snapshot's final episode     |
+| curve_actions      | stage seed, policy seed, snapshot step     | pi_I's sampled actions there   |
+| bc_sac_eval        | stage seed, task id, episode               | BC + SAC's held-out episodes   |
+| bc_sac_agent       | stage seed, task id, bc seed, agent        | an SAC agent's own randomness  |
+| bootstrap          | stage seed                                 | the scoring stages' resamples  |
 """
 
 from __future__ import annotations
@@ -28,18 +34,34 @@ from __future__ import annotations
 import numpy as np
 
 STREAMS = (
+    "tasks",
     "demo",
     "demo_style",
     "demonstrator",
+    "training",
     "trial",
     "trial_actions",
+    "trial_demos",
     "meta_test_trial",
     "meta_test_final",
+    "meta_test_style",
     "meta_test_actions",
-    "curve",
+    "curve_trial",
+    "curve_final",
+    "curve_actions",
     "bc_sac_eval",
     "bc_sac_agent",
     "bootstrap",
+)
+# streams whose seeds reset episodes: no two of them may ever give the same seed
+RESET_STREAMS = (
+    "demo",
+    "trial",
+    "meta_test_trial",
+    "meta_test_final",
+    "curve_trial",
+    "curve_final",
+    "bc_sac_eval",
 )
 _KEY_BYTES = 8
 

@@ -197,8 +197,16 @@ def test_subsampling_keeps_first_and_last_and_sorts():
         assert len(index) == 40 and index[0] == 0 and index[-1] == length - 1
         assert np.all(np.diff(index) >= 0)
         assert np.all((index[1:-1] >= 1) & (index[1:-1] <= length - 2))
-    np.testing.assert_array_equal(subsample_indices(50, 40), np.sort(np.arange(40) % 50))
+    # test time: the original code's choice where it shows every step (T <= U)...
     np.testing.assert_array_equal(subsample_indices(7, 40), np.sort(np.arange(40) % 7))
+    np.testing.assert_array_equal(subsample_indices(40, 40), np.arange(40))
+    # ... and for longer episodes evenly spaced, keeping the first and the last step
+    for length in (41, 50, 200):
+        index = subsample_indices(length, 40)
+        assert index[0] == 0 and index[-1] == length - 1 and len(set(index)) == 40
+        assert np.all(np.diff(index) >= 1) and np.ptp(np.diff(index)) <= 1 + (length > 80)
+    test_time = subsample_batch(np.array([50, 5, 41]), 40)
+    assert (test_time[:, 0] == 0).all() and (test_time[:, -1] == [49, 4, 40]).all()
     batch = subsample_batch(np.array([50, 5, 12]), 40, rng)
     assert (batch[:, 0] == 0).all() and (batch[:, -1] == [49, 4, 11]).all()
     assert (np.diff(batch, axis=1) >= 0).all()

@@ -72,3 +72,46 @@ def test_deterministic_given_the_seed(smoke_demos, tmp_path):
     np.testing.assert_array_equal(a["observation.state"], b["observation.state"])
     np.testing.assert_array_equal(a["action"], b["action"])
     assert stage_versions(config)["reacher_demos"]["version"] == root.name
+
+
+def test_the_demonstrator_has_a_body_of_its_own_and_action_is_the_agents(smoke_demos):
+    """Paper appendix B: a demonstration does not reveal the agent's dynamics. Each demo's
+    demonstrator reverses its joints independently of the task; its commands are stored as
+    `demonstrator_action`, and `action` replays the demonstration in the agent's body."""
+    import gymnasium as gym
+
+    import env  # noqa: F401
+    from env.reacher import ReacherTask
+    from pipeline.seeds import stream_seed
+
+    config, _, root = smoke_demos
+    seed = config.stages["reacher_demos"].params["seed"]
+    keys = [
+        "episode_index",
+        "task_id",
+        "episode_in_task",
+        "observation.state",
+        "action",
+        "reversed",
+        "demonstrator_action",
+        "demonstrator_reversed",
+    ]
+    c = read_columns(root, keys)
+    first = np.flatnonzero(np.r_[True, c["episode_index"][1:] != c["episode_index"][:-1]])
+    own, task = c["demonstrator_reversed"][first], c["reversed"][first]
+    assert (own != task).any(axis=1).mean() > 0.3  # independent draws: often not the task's
+    assert len({tuple(r) for r in own}) > 1
+    signs = np.where(c["demonstrator_reversed"], -1.0, 1.0) * np.where(c["reversed"], -1, 1)
+    np.testing.assert_allclose(c["action"], c["demonstrator_action"] * signs, atol=1e-6)
+    # replaying `action` in the agent's own body gives the demonstration's states
+    e = gym.make("wtl/Reacher-v0")
+    for episode in (0, 5):
+        rows = np.flatnonzero(c["episode_index"] == episode)
+        t, k = int(c["task_id"][rows[0]]), int(c["episode_in_task"][rows[0]])
+        agent = ReacherTask(0, tuple(bool(r) for r in c["reversed"][rows[0]]))
+        obs, _ = e.reset(seed=stream_seed("demo", seed, t, k, 0), options={"task": agent})
+        for row in rows[:20]:
+            np.testing.assert_allclose(
+                obs[[0, 1, 2, 3, 8, 9]], c["observation.state"][row][[0, 1, 2, 3, 8, 9]], atol=1e-4
+            )
+            obs, *_ = e.step(c["action"][row])

@@ -125,12 +125,14 @@ def test_matrix_uses_the_gripper_outcome_labels(tmp_path):
     suite = get_suite("gripper")
     tasks = [t for _, t in task_suite() if t.family == "grasp"][:3]
     envs = make_vector_env(suite.env_id, 3)
-    expert = suite.make_expert(0)
     wrong = [replace(t, demo_slot=1 - t.demo_slot) for t in tasks]
+    acting_on = wrong[:2] + tasks[2:]  # the wrong object in the first two trials
     trials = rollout(
-        envs, expert.batch_policy(wrong[:2] + tasks[2:]), tasks, [1, 2, 3], 50, suite.info_keys
+        envs, suite.expert_policy(acting_on, [0, 1, 2]), tasks, [1, 2, 3], 50, suite.info_keys
     )
-    retrials = rollout(envs, expert.batch_policy(tasks), tasks, [4, 5, 6], 50, suite.info_keys)
+    retrials = rollout(
+        envs, suite.expert_policy(tasks, [3, 4, 5]), tasks, [4, 5, 6], 50, suite.info_keys
+    )
     root = tmp_path / "gripper_eval" / "v1"
     writer = StateDatasetWriter(
         root, "wtl/gripper_eval", suite.fps, suite.features(ROLLOUT_FEATURES), suite.robot_type

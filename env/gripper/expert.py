@@ -80,8 +80,13 @@ class GripperExpert:
     def __init__(self, seed: int | None = None):
         self.rng = np.random.default_rng(seed)
 
-    def batch_policy(self, tasks: list[GripperTask]):
-        styles = [Style.sample(self.rng) for _ in tasks]
+    def batch_policy(self, tasks: list[GripperTask], style_seeds: list[int] | None = None):
+        """``act(obs, step)`` for a batch of envs running ``tasks``; each episode's habits
+        from its own ``style_seeds`` entry (else drawn in turn from the expert's rng)."""
+        if style_seeds is None:
+            styles = [Style.sample(self.rng) for _ in tasks]
+        else:
+            styles = [Style.sample(np.random.default_rng(s)) for s in style_seeds]
         tasks = [GripperTask.from_any(t) for t in tasks]
 
         def act(obs: np.ndarray | dict, _step: int) -> np.ndarray:

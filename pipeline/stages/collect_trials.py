@@ -13,13 +13,10 @@ from pipeline.checkpoints import load_seeds
 from pipeline.episode_bank import load_episode_bank
 from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import demos_of, policy_act_fn
+from pipeline.methods import method
 from pipeline.registry import stage
-from pipeline.rollout import (
-    episode_seed,
-    image_observations,
-    make_vector_env,
-    rollout_in_batches,
-)
+from pipeline.rollout import image_observations, make_vector_env, rollout_in_batches
+from pipeline.seeds import small_seed, stream_rng, stream_seed
 from pipeline.suites import get_suite
 from pipeline.tasks import TaskRecord, split_ranges, write_tasks
 
@@ -53,11 +50,13 @@ class TrialsParams:
 
 @stage("collect_trials", params=TrialsParams, output="dataset", inputs=("demos", "trial_policy"))
 def collect_trials(params: TrialsParams, ctx) -> None:
-    policies = load_seeds(ctx.inputs["trial_policy"], "wtl_trial", params.device)
+    policies = load_seeds(
+        ctx.inputs["trial_policy"], method("wtl_trial").policy_type, params.device
+    )
     vision = any(p.config.uses_images for p in policies.values())
     demos = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=vision)
     suite = get_suite(demos.header["env_id"])
-    rng = np.random.default_rng(params.seed)
+    rng = stream_rng("trial_demos", params.seed)  # which demo conditions each trial (``any``)
     tasks = [t for t in demos.tasks if t.split in params.splits]
     if not tasks:
         raise ValueError(f"collect_trials.splits: no tasks in {params.splits}")
@@ -78,7 +77,7 @@ def collect_trials(params: TrialsParams, ctx) -> None:
     for policy_seed, policy in policies.items():
         # pi_I samples its actions from torch's generator: seeded here, the trials are a
         # function of the stage's inputs and seed, not of what ran before in the process
-        torch.manual_seed(episode_seed(params.seed, policy_seed, 4))
+        torch.manual_seed(small_seed("trial_actions", params.seed, policy_seed))
         index = np.array([i for i, j in enumerate(jobs) if j[0] == policy_seed])
         mine = conditioning.subset(index)
         episodes += rollout_in_batches(
@@ -88,7 +87,7 @@ def collect_trials(params: TrialsParams, ctx) -> None:
             ),
             [suite.task_from_facts(f) for f in mine.facts],
             [
-                episode_seed(params.seed, policy_seed, j[1].task_id, j[2], 3)
+                stream_seed("trial", params.seed, policy_seed, j[1].task_id, j[2])
                 for j in (jobs[i] for i in index)
             ],
             suite.max_steps,

@@ -21,7 +21,7 @@ from pipeline.bc_sac import SACSettings, finetune_on_task
 from pipeline.checkpoints import seed_paths
 from pipeline.methods import method
 from pipeline.registry import stage
-from pipeline.rollout import episode_seed
+from pipeline.seeds import small_seed, stream_seed
 from pipeline.suites import get_suite
 from pipeline.tasks import read_tasks
 
@@ -68,9 +68,10 @@ def finetune_sac(params: FinetuneSACParams, ctx) -> None:
             "facts": task.facts,
             "budgets": list(params.budgets),
             "eval_seeds": [
-                episode_seed(params.seed, task.task_id, 1, e) for e in range(params.eval_episodes)
+                stream_seed("bc_sac_eval", params.seed, task.task_id, e)
+                for e in range(params.eval_episodes)
             ],
-            "seed": episode_seed(params.seed, task.task_id, 0, bc_seed, agent) % 2**31,
+            "seed": small_seed("bc_sac_agent", params.seed, task.task_id, bc_seed, agent),
             "settings": asdict(settings),
             "key": (task.task_id, bc_seed, agent),
             "workers": params.workers,

@@ -129,7 +129,7 @@ def curve_runs(suite, envs, inputs, methods, demos: Demos, seeds, params) -> lis
                     envs,
                     small,
                     {name: policy},
-                    protocol_seeds(params.seed, small.task_ids),
+                    protocol_seeds(params.seed, small.task_ids, seed, snapshot_step=step),
                     include_expert=False,
                     trials=trials if name == "wtl" else None,
                 ).episodes[name]
@@ -169,7 +169,7 @@ def meta_test_rollouts(params: RolloutsParams, ctx) -> None:
             envs,
             demos,
             finals[seed],
-            protocol_seeds(params.seed, demos.task_ids),
+            protocol_seeds(params.seed, demos.task_ids, seed),
             include_expert=(i == 0),
             on_batch=bar.update,
         )

@@ -1,4 +1,6 @@
-"""Reacher demonstrations: the scripted expert on every task, under the task's own dynamics."""
+"""Reacher demonstrations: the scripted expert on every task, each demonstration in a
+demonstrator's body whose joint orientation is drawn independently of the task's (paper
+appendix B), so a demonstration shows the target but not the agent's dynamics."""
 
 from __future__ import annotations
 
@@ -38,10 +40,13 @@ def reacher_demos(params: ReacherDemosParams, ctx) -> None:
         title="Watch-Try-Learn reacher: expert demonstrations",
         description=(
             f"{params.demos_per_task} demonstrations per task by the scripted reacher expert "
-            "(inverse kinematics + PD control), acting under each task's own dynamics, so "
-            "the actions are the right imitation targets. A task is the target to reach and, "
-            "per joint, whether its action is reversed; the two target positions are new in "
-            "every episode. The observation never says which target is right."
+            "(inverse kinematics + PD control). A task is the target to reach and, per joint, "
+            "whether the agent's action is reversed; the two target positions are new in every "
+            "episode and the observation never says which target is right. Each demonstration "
+            "is made in a demonstrator's own body: per joint reversed with probability 0.5, "
+            "independently of the task's (`demonstrator_reversed`, paper appendix B), so its "
+            "commands (`demonstrator_action`) do not reveal the agent's dynamics; `action` is "
+            "the imitation target, the agent's command for the same joint torques."
         ),
         lineage=ctx.lineage,
         feature_docs=FEATURE_DOCS,

@@ -23,8 +23,13 @@ from pipeline.meta_batches import ImitationSampler, RetrialSampler
 from pipeline.methods import method, trained_by
 from pipeline.registry import stage
 from pipeline.rollout import make_vector_env
+from pipeline.seeds import small_seed, stream_rng
 from pipeline.typecheck import FieldError, check_fields
-from policies.contextual.configuration_contextual import RELATIVE_ACTION_STATS
+from policies.contextual.configuration_contextual import (
+    ACTION_KEY,
+    RELATIVE_ACTION_STATS,
+    STATE_KEY,
+)
 from policies.contextual.context import to_tensors
 from policies.factory import get_policy_class, make_policy, user_config_fields
 
@@ -81,19 +86,26 @@ def snapshot_steps(steps: int, snapshots: int) -> list[int]:
     return sorted({max(1, round(steps * (i + 1) / snapshots)) for i in range(snapshots)})
 
 
-def _dataset_stats(root: Path, bank: EpisodeBank, policy_config: dict) -> dict:
-    """The demos' stats.json, plus the stats of the actions relative to the state when the
-    policy predicts some action dims as offsets (``relative_action_dims``)."""
-    stats = json.loads((Path(root) / "meta" / "stats.json").read_text())
+def normalisation_stats(bank: EpisodeBank, policy_config: dict) -> dict:
+    """Mean and std of the meta-train demonstrations' states and actions (never of meta_val
+    or meta-test episodes), and of the actions relative to the state when the policy predicts
+    some action dims as offsets (``relative_action_dims``)."""
+    train = np.array([e for t in bank.tasks_in("meta_train") for e in t.episodes])
+    if len(train) == 0:
+        raise ValueError("no meta_train demonstrations to take normalisation statistics from")
+    valid = np.arange(bank.states.shape[1])[None, :] < bank.lengths[train, None]
+    states = bank.states[train][valid].astype(np.float64)
+    actions = bank.actions[train][valid].astype(np.float64)
+
+    def moments(values: np.ndarray) -> dict[str, list[float]]:
+        return {"mean": values.mean(0).tolist(), "std": values.std(0).tolist()}
+
+    stats = {STATE_KEY: moments(states), ACTION_KEY: moments(actions)}
     dims = list(policy_config.get("relative_action_dims", []))
     if dims:
-        valid = np.arange(bank.states.shape[1])[None, :] < bank.lengths[:, None]
-        actions = bank.actions[valid].astype(np.float64)
-        actions[:, dims] -= bank.states[valid][:, dims]
-        stats[RELATIVE_ACTION_STATS] = {
-            "mean": actions.mean(0).tolist(),
-            "std": actions.std(0).tolist(),
-        }
+        relative = actions.copy()
+        relative[:, dims] -= states[:, dims]
+        stats[RELATIVE_ACTION_STATS] = moments(relative)
     return stats
 
 
@@ -119,8 +131,8 @@ def train(
     summary = {"policy": params.policy, "device": device, "seeds": {}}
     bounds = action_bounds(bank.header["env_id"])  # the same for every seed: read the env once
     for seed in params.seeds:
-        torch.manual_seed(seed)
-        rng = np.random.default_rng(seed)
+        torch.manual_seed(small_seed("training", seed))
+        rng = stream_rng("training", seed)
         policy = make_policy(
             method(params.policy).policy_type,
             bank.states.shape[-1],
@@ -193,7 +205,7 @@ def train_policy(params: ImitationParams, ctx) -> None:
             bank, config, target_steps=params.target_steps or None
         ),
         bank,
-        _dataset_stats(ctx.inputs["demos"], bank, params.policy_config),
+        normalisation_stats(bank, params.policy_config),
     )
 
 
@@ -217,5 +229,5 @@ def train_retrial(params: RetrialParams, ctx) -> None:
             demos, trials, config, seed, target_steps=params.target_steps or None
         ),
         demos,
-        _dataset_stats(ctx.inputs["demos"], demos, params.policy_config),
+        normalisation_stats(demos, params.policy_config),
     )

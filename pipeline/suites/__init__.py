@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cache
 from typing import Any
@@ -32,13 +32,18 @@ class Suite:
     features: Callable[..., dict[str, dict]]  # features(extra, images=...) for a LeRobot dataset
     feature_docs: dict[str, str]
     episode_frames: Callable[..., dict]  # (Episode, TaskRecord, k, env_task=, **extra) -> frames
-    make_expert: Callable[[int | None], Any]  # seed -> .batch_policy(tasks) -> act(obs, step)
+    # (env tasks, per-episode style seeds) -> the scripted expert's act(obs, step) for a batch
+    expert_policy: Callable[[Sequence[Any], Sequence[int]], Callable]
     metric: str  # the headline metric of results: "return" or "success_rate"
     sample_task: Callable[[Any], dict]  # rng -> task facts (fresh tasks for `wtl eval`)
     group_of: Callable[[dict], str]  # task facts -> a task group name for per-group results
-    # the env task of a task's k-th demonstration (the gripper shows demo 0 in the original
-    # layout, every later episode in a swapped one)
-    demo_task: Callable[[dict, int], Any] | None = None
+    # (task facts, k, rng) -> the env task the k-th demonstration runs in: the gripper shows
+    # demo 0 in the original layout, later ones swapped; the reacher's demonstrator has a
+    # joint orientation of its own, drawn from ``rng``
+    demo_task: Callable[[dict, int, np.random.Generator], Any] | None = None
+    # (actions an actor commanded, the env task it acted in, the agent's task) -> the agent's
+    # command for the same effect; None where every actor has the agent's body
+    agent_action: Callable[[np.ndarray, Any, Any], np.ndarray] | None = None
     info_keys: tuple[str, ...] = ()  # per-step info entries episode_frames needs
     scene_sketch: Callable[[Any], dict] | None = None  # states -> named ScenePoints (viewers)
     group_name: str = "group"  # what group_of groups by: results carry per_<group_name>
@@ -46,8 +51,10 @@ class Suite:
     # camera frames (N, H, W, 3) -> the vision policies' view (N, 3, 100, 100); None: no camera
     policy_view: Callable[[np.ndarray], np.ndarray] | None = None
 
-    def demonstration_task(self, facts: dict, k: int) -> Any:
-        return self.demo_task(facts, k) if self.demo_task else self.task_from_facts(facts)
+    def demonstration_task(self, facts: dict, k: int, rng: np.random.Generator) -> Any:
+        if self.demo_task is None:
+            return self.task_from_facts(facts)
+        return self.demo_task(facts, k, rng)
 
     @property
     def has_camera(self) -> bool:

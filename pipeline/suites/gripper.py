@@ -153,7 +153,7 @@ def scene_sketch(states: np.ndarray) -> dict[str, ScenePoints]:
     }
 
 
-def demo_task(facts: dict, k: int) -> GripperTask:
+def demo_task(facts: dict, k: int, _rng=None) -> GripperTask:
     """Demo 0 in the task's original layout, every later demo in a swapped one."""
     arrangement = "original" if k == 0 else "swapped"
     return GripperTask.from_any(facts).in_arrangement(arrangement)
@@ -205,7 +205,7 @@ SUITE = Suite(
     features=gripper_features,
     feature_docs=FEATURE_DOCS,
     episode_frames=episode_frames,
-    make_expert=GripperExpert,
+    expert_policy=lambda tasks, style_seeds: GripperExpert().batch_policy(tasks, style_seeds),
     metric="success_rate",
     sample_task=sample_task,
     group_of=lambda facts: str(facts["family"]),

@@ -1,5 +1,15 @@
 """The reacher suite: how its episodes are stored (the LeRobot features shared by demos,
-trials and rollouts), its tasks, its expert and its metric."""
+trials and rollouts), its tasks, its expert and its metric.
+
+Paper appendix B: "the agent's joint orientations may not match that of the task
+demonstration". A demonstrator has a body of its own: per demonstration, each joint is
+reversed with probability 0.5 (the ``demonstrator`` seed stream), independently of the
+task's own reversal, and the expert acts in that body. So a demo's states show the target but
+its actions (``demonstrator_action``) say nothing about the agent's dynamics; a demo's
+``action`` is the imitation target in the agent's own frame: the command that gives the
+agent the same joint torques, ``demonstrator_action * demonstrator signs * task signs``. In
+the agent's own episodes (trials, rollouts) both are the agent's command.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +22,7 @@ from pipeline.episode_columns import BASE_DOCS, base_features, base_frames, scal
 from pipeline.lerobot_io import constant_column
 from pipeline.rollout import Episode
 from pipeline.scene_points import ScenePoints, to_view
+from pipeline.seeds import stream_rng
 from pipeline.suites import Suite
 from pipeline.tasks import SPLITS, TaskRecord
 
@@ -43,6 +54,8 @@ def reacher_features(extra: dict[str, dict] | None = None, images: bool = False)
         ),
         "target_index": scalar("int64"),
         "reversed": {"dtype": "bool", "shape": (2,), "names": ["joint0", "joint1"]},
+        "demonstrator_action": {"dtype": "float32", "shape": (ACT_DIM,), "names": ["t0", "t1"]},
+        "demonstrator_reversed": {"dtype": "bool", "shape": (2,), "names": ["joint0", "joint1"]},
         **(extra or {}),
     }
 
@@ -51,27 +64,52 @@ FEATURE_DOCS = {
     **BASE_DOCS,
     "observation.state": "cos/sin of the joint angles, both target positions (fixed slot "
     "order), joint velocities, fingertip position",
-    "action": "joint torques in [-1, 1] as the agent commands them (before the task's reversal)",
+    "action": "joint torques in [-1, 1] as the agent commands them (before the task's "
+    "reversal); in a demonstration, the command that gives the agent the demonstrator's torques",
     "next.reward": "-|tip - target| - |a|^2 (paper eq. 5)",
     "next.success": "tip within 2 cm of the right target after this step",
     "target_index": "task fact: which target slot is right",
     "reversed": "task fact: per joint, is the action sign flipped",
+    "demonstrator_action": "the command as the episode's actor gave it: in a demonstration, "
+    "in the demonstrator's own body (`demonstrator_reversed`); else equal to `action`",
+    "demonstrator_reversed": "per joint, was the actor's action reversed (a demonstration: "
+    "the demonstrator's own body, drawn independently of the task's; else the task's)",
 }
 
 
 def episode_frames(
-    episode: Episode, task: TaskRecord, k: int, env_task=None, **extra
+    episode: Episode, task: TaskRecord, k: int, env_task: ReacherTask | None = None, **extra
 ) -> dict[str, np.ndarray]:
     """One episode as per-frame arrays for ``StateDatasetWriter.add_episode``.
 
-    ``env_task`` is unused: a reacher episode runs its task as recorded."""
+    ``env_task``: the task as the episode ran it (a demonstrator's body); default: the task's.
+    """
     n = episode.length
+    agent = ReacherTask.from_any(task.facts)
+    actor = env_task or agent
+    frames = base_frames(episode, episode.observations, task, k)
+    frames["action"] = agent_action(episode.actions, actor, agent).astype(np.float32)
     return {
-        **base_frames(episode, episode.observations, task, k),
-        "target_index": constant_column(task.facts["target"], n, np.int64),
-        "reversed": np.tile(np.asarray(task.facts["reversed"], dtype=bool), (n, 1)),
+        **frames,
+        "target_index": constant_column(agent.target, n, np.int64),
+        "reversed": np.tile(np.asarray(agent.reversed, dtype=bool), (n, 1)),
+        "demonstrator_action": episode.actions.astype(np.float32),
+        "demonstrator_reversed": np.tile(np.asarray(actor.reversed, dtype=bool), (n, 1)),
         **extra,
     }
+
+
+def agent_action(actions: np.ndarray, actor: ReacherTask, agent: ReacherTask) -> np.ndarray:
+    """The agent's command for the joint torques ``actor`` commanded with ``actions`` (the
+    signs are their own inverse)."""
+    return actions * actor.action_signs * agent.action_signs
+
+
+def demonstrator_task(facts: dict, _k: int, rng: np.random.Generator) -> ReacherTask:
+    """The task's target in a demonstrator's own body: each joint reversed with probability
+    0.5, independently of the task's reversal."""
+    target = ReacherTask.from_any(facts).target
+    return ReacherTask(target, tuple(bool(b) for b in rng.random(2) < 0.5))
 
 
 def scene_sketch(states: np.ndarray) -> dict[str, ScenePoints]:
@@ -95,7 +133,7 @@ def scene_sketch(states: np.ndarray) -> dict[str, ScenePoints]:
 
 def sample_tasks(counts: dict[str, int], seed: int) -> list[TaskRecord]:
     """``counts[split]`` fresh tasks per split, split by split, from ``seed``."""
-    rng = np.random.default_rng(seed)
+    rng = stream_rng("tasks", seed)
     records = []
     for split in SPLITS:
         for _ in range(counts[split]):
@@ -125,10 +163,12 @@ SUITE = Suite(
     features=reacher_features,
     feature_docs=FEATURE_DOCS,
     episode_frames=episode_frames,
-    make_expert=lambda _seed=None: ReacherExpert(),  # deterministic: no seed needed
+    expert_policy=lambda tasks, _style_seeds: ReacherExpert().batch_policy(tasks),  # no habits
     metric="return",
     sample_task=lambda rng: ReacherTask.sample(rng).to_dict(),
     group_of=reversal_group,
+    demo_task=demonstrator_task,
+    agent_action=agent_action,
     scene_sketch=scene_sketch,
     group_name="reversal",
 )

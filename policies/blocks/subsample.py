@@ -1,7 +1,10 @@
 """Episode subsampling (paper Algorithm 3).
 
 Training: keep the first and last step, draw the other U - 2 uniformly with replacement from the
-interior steps, sort. Test time: the original code's deterministic choice, sort(arange(U) mod T).
+interior steps, sort. Test time, deterministic and also keeping the first and last step: for
+T <= U the original code's choice, sort(arange(U) mod T) (every step, the first ones once
+more); for T > U, U steps evenly spaced from the first to the last (the original code's
+choice, arange(U), would never show the end of a long trial).
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ def subsample_indices(
     if length < 1:
         raise ValueError("cannot subsample an empty episode")
     if rng is None:
-        return np.sort(np.arange(size) % length)
+        return subsample_batch(np.array([length]), size)[0]
     if length <= 2:
         return np.sort(rng.integers(0, length, size=size))
     interior = rng.integers(1, length - 1, size=size - 2)
@@ -29,7 +32,9 @@ def subsample_batch(
     """(B, size) indices, one row per episode (vectorised over the batch)."""
     lengths = np.asarray(lengths)
     if rng is None:
-        return np.sort(np.arange(size)[None, :] % lengths[:, None], axis=1)
+        short = np.sort(np.arange(size)[None, :] % lengths[:, None], axis=1)
+        spread = np.rint(np.linspace(0.0, 1.0, size)[None, :] * (lengths[:, None] - 1))
+        return np.where(lengths[:, None] <= size, short, spread.astype(np.int64))
     u = rng.random((len(lengths), size - 2))
     interior = 1 + np.floor(u * np.maximum(lengths[:, None] - 2, 1)).astype(np.int64)
     interior = np.minimum(interior, np.maximum(lengths[:, None] - 2, 0))

@@ -37,7 +37,7 @@ def demo_context(
 ) -> dict[str, np.ndarray]:
     """The conditioning demos' inputs: their states at the embedding's steps, their camera
     views for vision policies, their actions for the MAML policy (its inner step imitates
-    the demo)."""
+    the demo): the actions the demonstrator showed, in its own body."""
     if config.demo_embedding == "none":
         return {}
     if config.demo_embedding == "last_state":
@@ -46,7 +46,7 @@ def demo_context(
         index = subsample_batch(demos.lengths, config.subsample_length, rng)
     out = {DEMO_STATE: _gather(demos.states, index)}
     if config.demo_embedding == "gradient":
-        out[DEMO_ACTION] = _gather(demos.actions, index)
+        out[DEMO_ACTION] = _gather(demos.shown_actions, index)
     if config.uses_images:
         out[f"demo.{config.image_key}"] = _gather(_required(demos.images, "demo"), index)
     return out

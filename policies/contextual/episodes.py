@@ -17,6 +17,14 @@ class PaddedEpisodes:
     lengths: np.ndarray  # (E,)
     success: np.ndarray  # (E,) any step succeeded
     images: np.ndarray | None = None  # (E, T, 3, 100, 100) uint8 camera views, if loaded
+    # the actions as a demonstrator commanded them in its own body, where that is not the
+    # agent's (``actions`` are then the agent's imitation targets); None: they are ``actions``
+    demonstrator_actions: np.ndarray | None = None
+
+    @property
+    def shown_actions(self) -> np.ndarray:
+        """What watching the episode's actor shows of its actions."""
+        return self.actions if self.demonstrator_actions is None else self.demonstrator_actions
 
     def __len__(self) -> int:
         return len(self.lengths)
@@ -30,4 +38,5 @@ class PaddedEpisodes:
             self.lengths[index],
             self.success[index],
             None if self.images is None else self.images[index],
+            None if self.demonstrator_actions is None else self.demonstrator_actions[index],
         )

@@ -7,6 +7,8 @@ Args beyond the shared ones (configuration_contextual.py):
     inner_steps: gradient steps on the demo (paper: 1).
     inner_lr: their step size.
     inner_grad_clip: each inner gradient is clipped elementwise to +-this (paper: clipped).
+    loss_scale: the behaviour-cloning loss's multiplier, inner and outer (the MIL paper scales
+        its squared error by 50-100; with clipped inner gradients it is not only a step size).
     bias_transform_dim: a learned vector concatenated to the actor's input (the paper's bias
         transformation: lets the inner step move the first layer's bias freely).
     two_head: the inner loss goes through its own final layer (the paper's "two-head"
@@ -36,6 +38,7 @@ class MAMLMILConfig(ContextualPolicyConfig):
     inner_steps: int = 1
     inner_lr: float = 0.01
     inner_grad_clip: float = 10.0
+    loss_scale: float = 1.0
     bias_transform_dim: int = 10
     two_head: bool = True
 

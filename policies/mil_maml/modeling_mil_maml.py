@@ -78,7 +78,8 @@ class MAMLMILPolicy(ContextualPolicy):
         actions = self._head_action(demo_actions, demo_states)
 
         def demo_loss(weights, s, a):
-            return functional_call(self.network, weights, (s, a), {"inner": True}).mean()
+            loss = functional_call(self.network, weights, (s, a), {"inner": True}).mean()
+            return cfg.loss_scale * loss
 
         def one_task(s, a):
             weights = self.initial_weights()
@@ -118,7 +119,7 @@ class MAMLMILPolicy(ContextualPolicy):
         def task_loss(row, s, a):
             return functional_call(self.network, self._unflatten(row), (s, a)).mean()
 
-        loss = vmap(task_loss)(context, states, actions).mean()
+        loss = self.config.loss_scale * vmap(task_loss)(context, states, actions).mean()
         return loss, {"loss": float(loss.detach())}
 
     def _head_act(self, state: Tensor, context: Tensor, sample: bool, images: Tensor | None):
