@@ -20,11 +20,15 @@ stages:
     fn: train_policy
     description: behaviour cloning, conditioned on nothing
     deps: {demos: reacher_demos}
+    # every reacher policy trains alike: 7,000 steps of batch 100 tasks, cosine-decayed lr
+    # (pi_II needs the steps: it reads the reversal from the trial only after a plateau of
+    # about 2,000); each method's lr chosen on meta_val (docs/reacher.md)
     params: &train
       policy: bc
-      steps: 3000
+      steps: 7000
       batch_tasks: 100
       lr: 0.001
+      lr_schedule: cosine
       seeds: [0, 1]
       snapshots: 6
 
@@ -59,10 +63,7 @@ stages:
     fn: train_retrial
     description: WTL Phase II policy pi_II, conditioned on the demo, the trial and its rewards
     deps: {demos: reacher_demos, trials: reacher_trials}
-    # pi_II learns to read the reversal from the trial only after a plateau (about 2,000
-    # steps), so it trains longer than the others, with a cosine-decayed lr
-    # lr chosen on the meta_val tasks (benchmarks/reacher_retrial_lr_sweep.py, docs/reacher.md)
-    params: {<<: *train, policy: wtl, steps: 7000, lr: 0.006, lr_schedule: cosine}
+    params: {<<: *train, policy: wtl, lr: 0.006}
 
   reacher_rollouts:
     fn: meta_test_rollouts
@@ -129,17 +130,16 @@ stages:
 
   gripper_mil_maml:
     fn: train_policy
-    description: MAML MIL on the gripper suite, one inner BC step on the demo (MSE loss)
+    description: MAML MIL on the gripper suite, one inner BC step on the demo
     deps: {demos: gripper_demos}
-    # the MIL paper's loss (squared error) and a 2 x 100 actor: second-order MAML steps on
-    # the contextual policies' 2 x 256 MDN net run at ~3 steps/s on 2 cores, this one at ~40;
-    # 9,000 steps: at 3,000 its training loss was still falling (0.97 -> 0.90 in the last 1,000)
+    # the contextual policies' head (MDN, K and lr chosen on meta_val like theirs) and steps;
+    # a 2 x 100 actor and batch 32 tasks: a second-order step through the 2 x 256 net costs
+    # 3x as much. The matched control (MIL at 2 x 100) is in docs/gripper_results.md
     params:
       <<: *gripper_train
       policy: mil_maml
-      steps: 9000
       batch_tasks: 32
-      policy_config: {<<: *gripper_policy, head: mse, hidden_dims: [100, 100]}
+      policy_config: {<<: *gripper_policy, hidden_dims: [100, 100]}
 
   gripper_wtl_trial:
     fn: train_policy

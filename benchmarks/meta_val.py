@@ -1,8 +1,8 @@
 """Evaluate variants of a pipeline on the meta-validation tasks (never meta-test): how this
 project chooses its settings, the same way for every method.
 
-A variant is a name, its overrides (``stage.key=value``, nested keys with dots, values read as
-YAML) and optionally the methods to evaluate. For each variant this declares, next to
+A variant is a name, optionally ``@`` the methods to evaluate (``+``-separated), and its
+overrides (``stage.key=value``, nested keys with dots, values read as YAML). For each variant this declares, next to
 stages.yaml's stages, a copy of the target's rollouts stage with ``split: meta_val`` that
 binds only the variant's methods (all of them by default), a copy of the scoring stage, and
 renamed copies (``<stage>__<variant>``) of the overridden stages and of everything between
@@ -47,8 +47,10 @@ class Variant:
 
 
 def parse_variant(text: str) -> Variant:
-    """``name:stage.key=value,stage.a.b=value`` -> Variant(name, {stage: {key: value, ...}})."""
-    name, _, assignments = text.partition(":")
+    """``name[@method+method]:stage.key=value,stage.a.b=value`` -> Variant(name, {stage:
+    {key: value, ...}}, methods): ``@`` names the only methods to evaluate."""
+    head, _, assignments = text.partition(":")
+    name, _, methods = head.partition("@")
     overrides: dict[str, dict] = {}
     for assignment in filter(None, assignments.split(",")):
         path, sep, value = assignment.partition("=")
@@ -59,7 +61,7 @@ def parse_variant(text: str) -> Variant:
         for key in keys[:-1]:
             node = node.setdefault(key, {})
         node[keys[-1]] = yaml.safe_load(value)
-    return Variant(name, overrides)
+    return Variant(name, overrides, tuple(methods.split("+")) if methods else None)
 
 
 def _merge(params: dict, overrides: dict) -> dict:

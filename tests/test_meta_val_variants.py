@@ -25,6 +25,7 @@ def test_parse_variant_reads_nested_keys_and_yaml_values():
         "gripper_wtl": {"policy_config": {"trial_conv_demo": "steps"}},
     }
     assert parse_variant("base") == Variant("base", {})
+    assert parse_variant("p@wtl_trial+mil:gripper_mil.lr=0.01").methods == ("wtl_trial", "mil")
     with pytest.raises(SystemExit, match="stage.key=value"):
         parse_variant("bad:gripper_trials=1")
 
