@@ -298,6 +298,30 @@ presets:
         trial_embedding: temporal_conv
         use_trial_success: true
     gripper_rollouts: {batch_envs: 40, deps: {mil_maml: null}}
+  # The default pipeline with other seeds for every stream: other tasks and demonstrations,
+  # other training seeds, other trials, other meta-test layouts and bootstrap resamples.
+  # Whether the ranking holds under it is in docs/reacher.md and docs/gripper_results.md.
+  reseed:
+    reacher_demos: {seed: 1}
+    reacher_bc: &reseed_reacher {seeds: [2, 3]}
+    reacher_mil: *reseed_reacher
+    reacher_mil_maml: *reseed_reacher
+    reacher_wtl_trial: *reseed_reacher
+    reacher_trials: {seed: 1}
+    reacher_wtl: *reseed_reacher
+    reacher_rollouts: {seed: 1}
+    reacher_eval: {seed: 1}
+    gripper_demos: {seed: 1}
+    gripper_bc: &reseed_gripper {seeds: [3, 4, 5]}
+    gripper_mil: *reseed_gripper
+    gripper_mil_maml: *reseed_gripper
+    gripper_wtl_trial: *reseed_gripper
+    gripper_trials: {seed: 1}
+    gripper_wtl: *reseed_gripper
+    gripper_rollouts: {seed: 1}
+    gripper_eval: {seed: 1}
+    gripper_sac_finetune: {seed: 1, bc_seeds: [3]}
+    gripper_bc_sac: {seed: 1}
   paper:     # the paper's scale (appendix B, C.1): 10,000 / 1,000 tasks, 50k steps, batch 100
     reacher_demos: {n_train_tasks: 10000, n_val_tasks: 100, n_test_tasks: 1000, batch_envs: 128}
     reacher_bc: {steps: 50000, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 500}

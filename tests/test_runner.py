@@ -49,9 +49,9 @@ def test_runs_in_dependency_order_then_skips(tmp_path):
     config = load_config(write(tmp_path))
     out = tmp_path / "out"
     assert quiet_run(config, out) == ["[run] source", "[run] double", "[run] other"]
-    started = time.perf_counter()
+    written = {p: p.stat().st_mtime_ns for p in out.rglob("*")}
     assert quiet_run(config, out) == ["[skip] source", "[skip] double", "[skip] other"]
-    assert time.perf_counter() - started < 1.0
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("*")} == written  # nothing rewritten
     versions = stage_versions(config)
     doubled = out / "double" / versions["double"]["version"] / "values.txt"
     assert doubled.read_text().split() == ["0.0", "2.0", "4.0"]
