@@ -2,8 +2,8 @@
 project chooses its settings, the same way for every method.
 
 A variant is a name, optionally ``@`` the methods to evaluate (``+``-separated), and its
-overrides (``stage.key=value``, nested keys with dots, values read as YAML). For each variant this declares, next to
-stages.yaml's stages, a copy of the target's rollouts stage with ``split: meta_val`` that
+overrides (``stage.key=value``, nested keys with dots, values read as YAML). For each variant
+this declares, next to stages.yaml's stages, a copy of the target's rollouts stage with ``split: meta_val`` that
 binds only the variant's methods (all of them by default), a copy of the scoring stage, and
 renamed copies (``<stage>__<variant>``) of the overridden stages and of everything between
 them and those rollouts. They run with the normal runner in the same output dir, so whatever
