@@ -3,12 +3,12 @@ project chooses its settings, the same way for every method.
 
 A variant is a name, optionally ``@`` the methods to evaluate (``+``-separated), and its
 overrides (``stage.key=value``, nested keys with dots, values read as YAML). For each variant
-this declares, next to stages.yaml's stages, a copy of the target's rollouts stage with ``split: meta_val`` that
-binds only the variant's methods (all of them by default), a copy of the scoring stage, and
-renamed copies (``<stage>__<variant>``) of the overridden stages and of everything between
-them and those rollouts. They run with the normal runner in the same output dir, so whatever
-a variant does not change is reused, and every variant's checkpoints and rollouts are
-versioned datasets like the main pipeline's.
+this declares, next to stages.yaml's stages, a copy of the target's rollouts stage with
+``split: meta_val`` that binds only the variant's methods (all of them by default), a copy of
+the scoring stage, and renamed copies (``<stage>__<variant>``) of the overridden stages and of
+everything between them and those rollouts. They run with the normal runner in the same
+output dir, so whatever a variant does not change is reused, and every variant's checkpoints
+and rollouts are versioned datasets like the main pipeline's.
 
 ``--sweep STAGE ...`` is the paper's Table 2 sweep (appendix C.2): per training stage, every
 (MDN components K, learning rate) of ``--components`` x ``--lrs`` (only the lrs where the
