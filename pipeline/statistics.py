@@ -47,7 +47,8 @@ def wilson_interval(p: float, n: float, z: float = Z95) -> tuple[float, float]:
     independent trials."""
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z / (1 + z * z / n) * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return max(0.0, float(centre - half)), min(1.0, float(centre + half))
+    # it contains p; at p = 0 or 1 rounding can put a bound a hair on the wrong side of it
+    return max(0.0, min(p, float(centre - half))), min(1.0, max(p, float(centre + half)))
 
 
 def interval(

@@ -41,6 +41,10 @@ def test_success_interval_does_not_collapse_when_every_task_succeeds():
     assert row["ci95_percentile"] == [1.0, 1.0]  # what a plain bootstrap would report
     row = interval(np.zeros((40, 3)), "success_rate", 2000, np.random.default_rng(0))
     assert row["ci95"][0] == 0.0 and 0.08 < row["ci95"][1] < 0.09
+    for n in range(1, 200):  # the interval holds the rate itself, whatever the rounding
+        for p in (0.0, 1.0, 1 / 3):
+            lo, hi = wilson_interval(p, n)
+            assert lo <= p <= hi
     # inside (0, 1) the interval follows the bootstrap's spread
     rng = np.random.default_rng(2)
     values = (rng.random((40, 3)) < 0.6).astype(float)
