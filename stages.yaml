@@ -36,7 +36,7 @@ stages:
     fn: train_policy
     description: meta-imitation, conditioned on one demo (the demo's last state)
     deps: {demos: reacher_demos}
-    params: {<<: *train, policy: mil}
+    params: {<<: *train, policy: mil, lr: 0.00316}
 
   reacher_mil_maml:
     fn: train_policy
@@ -48,7 +48,7 @@ stages:
     fn: train_policy
     description: WTL Phase I policy pi_I (Gaussian; its trials explore)
     deps: {demos: reacher_demos}
-    params: {<<: *train, policy: wtl_trial}
+    params: {<<: *train, policy: wtl_trial, lr: 0.00316}
 
   reacher_trials:
     fn: collect_trials
@@ -63,7 +63,7 @@ stages:
     fn: train_retrial
     description: WTL Phase II policy pi_II, conditioned on the demo, the trial and its rewards
     deps: {demos: reacher_demos, trials: reacher_trials}
-    params: {<<: *train, policy: wtl, lr: 0.006}
+    params: {<<: *train, policy: wtl, lr: 0.00316}
 
   reacher_rollouts:
     fn: meta_test_rollouts
