@@ -42,7 +42,8 @@ stages:
     fn: train_policy
     description: gradient-based meta-imitation (MAML MIL), one inner BC step on the demo
     deps: {demos: reacher_demos}
-    params: {<<: *train, policy: mil_maml}
+    # inner step and loss multiplier chosen on meta_val (docs/meta_val/reacher_sweep2.json)
+    params: {<<: *train, policy: mil_maml, policy_config: {inner_lr: 0.1, loss_scale: 10.0}}
 
   reacher_wtl_trial:
     fn: train_policy
