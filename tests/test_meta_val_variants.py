@@ -81,11 +81,11 @@ def test_a_variant_of_one_method_evaluates_and_copies_only_that_method():
 
 
 def test_the_sweep_is_the_same_grid_for_every_method():
-    stages = ["gripper_bc", "gripper_wtl", "gripper_mil_maml"]
+    stages = ["gripper_bc", "gripper_wtl", "reacher_mil_maml"]
     variants = sweep_variants(SPEC, stages, [10, 20], [1e-3, 3e-3])
     by_stage = {s: [v for v in variants if v.name.startswith(s + "_")] for s in stages}
     assert len(by_stage["gripper_bc"]) == len(by_stage["gripper_wtl"]) == 4  # K x lr
-    assert len(by_stage["gripper_mil_maml"]) == 2  # an MSE head: lrs only
+    assert len(by_stage["reacher_mil_maml"]) == 2  # an MSE head: lrs only
     # a setting the pipeline already has reuses its checkpoints (no override)
     declared = next(v for v in by_stage["gripper_bc"] if v.name == "gripper_bc_lr0.001_k10")
     assert declared.overrides == {} and declared.methods == ("bc",)
