@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Annotated
 
 import gymnasium as gym
 import numpy as np
@@ -20,6 +21,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import Tensor, nn
 
+from pipeline.typecheck import Above, AtMost, Count, Device, Positive
 from policies.contextual.modeling_contextual import ContextualPolicy
 
 _EDGE = 1e-3  # keep squashed BC actions inside (-1, 1), where atanh is finite
@@ -83,18 +85,18 @@ class BCSACPolicy(SACPolicy):
 
 @dataclass
 class SACSettings:
-    learning_rate: float = 3e-4
-    buffer_size: int = 100_000
-    batch_size: int = 256
-    gamma: float = 0.99
-    tau: float = 0.005
+    learning_rate: Annotated[float, Above(0)] = 3e-4
+    buffer_size: Positive = 100_000
+    batch_size: Positive = 256
+    gamma: Annotated[float, Above(0), AtMost(1)] = 0.99
+    tau: Annotated[float, Above(0), AtMost(1)] = 0.005
     ent_coef: str = "auto_0.1"
     critic_hidden: tuple[int, ...] = (256, 256)
     log_std_init: float = -2.0
     # training episodes in which only the critics learn (the actor and the entropy
     # coefficient stay as BC left them): an untrained critic's gradients would first undo BC
-    critic_warmup_trials: int = 0
-    device: str = "cpu"
+    critic_warmup_trials: Count = 0
+    device: Device = "cpu"
 
 
 class WarmupSAC(SAC):

@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import sys
 from pathlib import Path
 
@@ -199,6 +200,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")
+    # a TERM (a timeout, a kill) unwinds like Ctrl-C: every `finally` runs, so temp dirs,
+    # temporary clones and servers go with the process
+    signal.signal(signal.SIGTERM, _terminated)
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "eval":  # draccus flags (--policy.path=...), as lerobot-eval takes
         return _run_eval(argv[1:])
@@ -208,6 +212,14 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, FileNotFoundError) as err:
         print(f"wtl: error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:  # --out a file or read-only, a full disk: what and where
+        where = f" ({err.filename})" if err.filename else ""
+        print(f"wtl: error: {err.strerror or err}{where}", file=sys.stderr)
+        return 2
+
+
+def _terminated(signum, _frame) -> None:
+    raise SystemExit(128 + signum)
 
 
 def _run_eval(argv: list[str]) -> int:

@@ -39,6 +39,27 @@ class ConfigError(ValueError):
     """stages.yaml is invalid; the message names the file and key."""
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML where a key given twice in one mapping is an error, not last-wins (merge keys,
+    ``<<: *anchor``, still override what they merge)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None,
+                    None,
+                    f"key {key!r} given twice (first on line {seen[key] + 1})",
+                    key_node.start_mark,
+                )
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep)
+
+
 @dataclass(frozen=True)
 class StageSpec:
     name: str
@@ -73,11 +94,14 @@ def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfi
     path = Path(path)
     where = str(path)
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = yaml.load(path.read_text(), Loader=_UniqueKeyLoader)  # noqa: S506 (a safe loader)
     except FileNotFoundError:
         raise ConfigError(f"{where}: file not found") from None
     except yaml.YAMLError as err:
-        raise ConfigError(f"{where}: not valid YAML: {err}") from None
+        mark = getattr(err, "problem_mark", None)
+        at = f" line {mark.line + 1}, column {mark.column + 1}:" if mark else ""
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise ConfigError(f"{where}:{at} not valid YAML: {problem}") from None
     if not isinstance(raw, dict):
         raise ConfigError(f"{where}: expected a mapping with 'stages' (and 'presets')")
     unknown = set(raw) - {"stages", "presets", "default_targets"}
@@ -223,7 +247,7 @@ def _defaults(registered: RegisteredStage) -> dict[str, Any]:
 
 
 def _check_params(registered: RegisteredStage, values: dict[str, Any], key: str) -> None:
-    hints = typing.get_type_hints(registered.params_type)
+    hints = typing.get_type_hints(registered.params_type, include_extras=True)
     fields = registered.param_fields()
     for param, value in values.items():
         if param not in fields:

@@ -16,6 +16,7 @@ encoding dominates anyway.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -194,6 +195,7 @@ class StateDatasetWriter:
         lr["write_info"](meta.info, self.root)
         lr["write_stats"](meta.stats, self.root)
         meta.finalize()
+        sort_stats(self.root)
         self._finalized = True
         self._episodes.clear()
 
@@ -281,6 +283,14 @@ class StockDatasetWriter:
             meta = self.dataset.meta
             meta.info.splits = splits
             _lerobot()["write_info"](meta.info, meta.root)
+        sort_stats(self.dataset.meta.root)
+
+
+def sort_stats(root: Path) -> None:
+    """``meta/stats.json`` with sorted keys: LeRobot builds its keys from a set, so their
+    order (and the file's bytes) differed between two runs of the same computation."""
+    path = Path(root) / "meta" / "stats.json"
+    path.write_text(json.dumps(json.loads(path.read_text()), indent=4, sort_keys=True))
 
 
 def load_dataset(root: Path, repo_id: str | None = None):

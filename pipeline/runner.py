@@ -23,13 +23,16 @@ from pipeline.code_version import code_version
 from pipeline.config import ConfigError, PipelineConfig
 from pipeline.lineage import (
     abandoned_temp_dirs,
+    aside_dir,
     complete_versions,
     is_complete,
+    lock_path,
     read_lineage,
     temp_dir,
     version_dir,
     write_lineage,
 )
+from pipeline.locks import locked
 from pipeline.registry import get_stage
 
 
@@ -173,8 +176,14 @@ def run(
         if is_complete(final) and name not in forced:
             log(f"[skip] {name} {facts['version']} up to date")
             continue
-        log(f"[run]  {name} {facts['version']}")
-        _materialise(config, name, facts, final, paths, out, quiet, log)
+        # one run makes a version at a time; a second waits, then uses what the first made
+        lock = lock_path(out, name, facts["version"])
+        with locked(lock, on_wait=lambda n=name: log(f"[wait] {n}: another run is making it")):
+            if is_complete(final) and name not in forced:
+                log(f"[skip] {name} {facts['version']} made by another run")
+                continue
+            log(f"[run]  {name} {facts['version']}")
+            _materialise(config, name, facts, final, paths, out, quiet, log)
     return paths
 
 
@@ -201,21 +210,28 @@ def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool
     }
     ctx = StageContext(name, facts["version"], tmp, inputs, lineage, quiet)
     started = time.perf_counter()
+    run_facts = {}
     try:
         registered.fn(registered.params_type(**spec.params), ctx)
-        lineage["created_at"] = datetime.now(UTC).isoformat()
-        lineage["duration_s"] = round(time.perf_counter() - started, 3)
-        write_lineage(tmp, spec.output, lineage)
-        if final.exists():  # a forced re-run replaces the old output of the same version
-            shutil.rmtree(final)
-        tmp.rename(final)  # atomic on one filesystem: the output appears whole or not at all
+        run_facts = {
+            "created_at": datetime.now(UTC).isoformat(),
+            "duration_s": round(time.perf_counter() - started, 3),
+        }
+        write_lineage(tmp, spec.output, lineage, run_facts)
+        if final.exists():  # a forced re-run: the old output steps aside, then goes
+            aside = aside_dir(out, name, facts["version"])
+            final.rename(aside)
+            tmp.rename(final)
+            shutil.rmtree(aside)
+        else:
+            tmp.rename(final)  # atomic on one filesystem: the output appears whole or not at all
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     finally:
         for bar in ctx._bars:
             bar.close()
-    log(f"[done] {name} {facts['version']} in {lineage['duration_s']:.1f}s -> {final}")
+    log(f"[done] {name} {facts['version']} in {run_facts['duration_s']:.1f}s -> {final}")
 
 
 def output_path(config: PipelineConfig, out: Path, stage: str) -> Path:
@@ -239,6 +255,8 @@ def garbage(configs: list[PipelineConfig], out: Path) -> list[Path]:
     found = list(abandoned_temp_dirs(out))
     if out.is_dir():
         for stage_root in sorted(p for p in out.iterdir() if p.is_dir()):
+            if stage_root.name.startswith("."):  # a pull's staging dir, not a stage's
+                continue
             for child in sorted(stage_root.iterdir()):
                 if is_complete(child) and child not in keep:
                     found.append(child)

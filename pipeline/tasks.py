@@ -10,10 +10,11 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 TASKS_FILE = "wtl_tasks.json"
 SPLITS = ("meta_train", "meta_val", "meta_test")
+Split = Literal["meta_train", "meta_val", "meta_test"]  # SPLITS, as a params type
 
 
 @dataclass

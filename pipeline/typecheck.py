@@ -1,11 +1,86 @@
 """Checking a value read from YAML against a dataclass field's type hint (stages.yaml params,
-policy configs): the one place that says what ``int``, ``list[int]`` or a ``Literal`` accept."""
+policy configs): the one place that says what ``int``, ``list[int]`` or a ``Literal`` accept.
+
+Value constraints are declared on the field with ``Annotated``, so a new param gets its
+check by declaration: ``steps: Annotated[int, AtLeast(1)]``, ``seeds: Seeds`` (non-empty,
+distinct, non-negative), ``device: Device``.
+"""
 
 from __future__ import annotations
 
+import re
 import types
 import typing
-from typing import Any
+from dataclasses import dataclass
+from typing import Annotated, Any
+
+
+@dataclass(frozen=True)
+class AtLeast:
+    bound: float
+
+    def holds(self, value) -> bool:
+        return value >= self.bound
+
+    def __str__(self) -> str:
+        return f">= {self.bound:g}"
+
+
+@dataclass(frozen=True)
+class Above:
+    bound: float
+
+    def holds(self, value) -> bool:
+        return value > self.bound
+
+    def __str__(self) -> str:
+        return f"> {self.bound:g}"
+
+
+@dataclass(frozen=True)
+class AtMost:
+    bound: float
+
+    def holds(self, value) -> bool:
+        return value <= self.bound
+
+    def __str__(self) -> str:
+        return f"<= {self.bound:g}"
+
+
+@dataclass(frozen=True)
+class NonEmpty:
+    def holds(self, value) -> bool:
+        return len(value) > 0
+
+    def __str__(self) -> str:
+        return "non-empty"
+
+
+@dataclass(frozen=True)
+class Distinct:
+    def holds(self, value) -> bool:
+        return len(set(map(repr, value))) == len(value)
+
+    def __str__(self) -> str:
+        return "without repeats"
+
+
+@dataclass(frozen=True)
+class Matches:
+    pattern: str
+
+    def holds(self, value) -> bool:
+        return re.fullmatch(self.pattern, value) is not None
+
+    def __str__(self) -> str:
+        return f"matching {self.pattern}"
+
+
+Positive = Annotated[int, AtLeast(1)]
+Count = Annotated[int, AtLeast(0)]
+Seeds = Annotated[list[Count], NonEmpty(), Distinct()]
+Device = Annotated[str, Matches(r"auto|cpu|mps|cuda(:\d+)?")]
 
 
 def matches(value: Any, expected: Any) -> bool:
@@ -13,6 +88,8 @@ def matches(value: Any, expected: Any) -> bool:
     args = typing.get_args(expected)
     if expected is Any:
         return True
+    if origin is Annotated:
+        return matches(value, args[0]) and all(c.holds(value) for c in args[1:])
     if origin in (typing.Union, types.UnionType):
         return any(matches(value, arg) for arg in args)
     if expected is type(None):
@@ -36,15 +113,20 @@ def matches(value: Any, expected: Any) -> bool:
 
 
 def type_name(expected: Any) -> str:
-    if typing.get_origin(expected) is typing.Literal:
-        return "one of " + ", ".join(map(repr, typing.get_args(expected)))
+    origin, args = typing.get_origin(expected), typing.get_args(expected)
+    if origin is typing.Literal:
+        return "one of " + ", ".join(map(repr, args))
+    if origin is Annotated:
+        return f"{type_name(args[0])} ({', '.join(map(str, args[1:]))})"
+    if origin in (list, tuple) and args:
+        return f"a list of {type_name(args[0])}"
     return getattr(expected, "__name__", None) or str(expected).replace("typing.", "")
 
 
 def check_fields(values: dict[str, Any], cls: type, allowed: set[str], what: str) -> None:
     """Raise ``FieldError`` for the first key of ``values`` not in ``allowed`` or whose value
     does not match ``cls``'s type hint."""
-    hints = typing.get_type_hints(cls)
+    hints = typing.get_type_hints(cls, include_extras=True)
     for key, value in values.items():
         if key not in allowed:
             raise FieldError(key, f"unknown key of {what}; known: {sorted(allowed)}")

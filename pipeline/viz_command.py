@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -91,9 +92,18 @@ def run_viz(args: argparse.Namespace) -> int:
     rec = rr.RecordingStream(
         f"wtl/{root.parent.name}", recording_id=f"{root.parent.name}-{root.name}"
     )
-    rrd = args.save
+    rrd, scratch = args.save, None
     if args.serve and rrd is None:
-        rrd = Path(tempfile.mkdtemp(prefix="wtl-viz-")) / "recording.rrd"
+        scratch = Path(tempfile.mkdtemp(prefix="wtl-viz-"))  # removed however we exit
+        rrd = scratch / "recording.rrd"
+    try:
+        return _record_and_show(view, args, rec, rrd)
+    finally:
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _record_and_show(view, args: argparse.Namespace, rec, rrd: Path | None) -> int:
     if rrd is None:
         rec.spawn()
         build_recording(view, args, rec)

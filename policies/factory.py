@@ -89,7 +89,12 @@ def load_policy(
             )
     cls = get_policy_class(policy_type)
     kwargs = {"device": device} if device else {}
-    with contextlib.redirect_stdout(io.StringIO()):  # lerobot prints "Loading weights from..."
-        policy = cls.from_pretrained(str(path), strict=True, **kwargs)
+    from safetensors import SafetensorError
+
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):  # lerobot prints "Loading weights..."
+            policy = cls.from_pretrained(str(path), strict=True, **kwargs)
+    except (SafetensorError, OSError, RuntimeError, ValueError) as err:  # truncated, corrupt
+        raise PolicyLoadError(f"{path}: cannot load the checkpoint: {err}") from None
     policy.eval()
     return policy

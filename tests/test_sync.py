@@ -10,6 +10,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -260,3 +261,177 @@ def test_hub_push_to_a_read_only_server_fails_cleanly(two_versions, olah, tmp_pa
     )
     assert pushed.returncode == 2 and "refused" in pushed.stderr, pushed.stderr[-2000:]
     assert "s3cret" not in pushed.stderr + pushed.stdout
+
+
+# -- a remote is untrusted input ---------------------------------------------------------------
+def _git(repo: Path, *args: str, stdin: str | None = None) -> str:
+    done = subprocess.run(
+        ["git", "-C", str(repo), *args], input=stdin, capture_output=True, text=True, check=True
+    )
+    return done.stdout.strip()
+
+
+def _retag(remote: Path, tag: str, top_tree: str) -> None:
+    """Point ``tag`` at a new commit of ``top_tree`` (what a hostile remote can do)."""
+    commit = _git(remote, "commit-tree", top_tree, "-p", tag, "-m", "swapped")
+    _git(remote, "tag", "-f", tag, commit)
+
+
+def _tree_with(remote: Path, tag: str, extra: str) -> str:
+    """The tag's top-level tree plus one more raw ``git mktree`` entry."""
+    entries = _git(remote, "ls-tree", tag)
+    return _git(remote, "mktree", stdin=entries + "\n" + extra + "\n")
+
+
+def test_a_remote_path_climbing_out_of_the_pull_is_refused_and_nothing_written(
+    two_versions, tmp_path
+):
+    configs, out, roots = two_versions
+    remote = git_remote(tmp_path / "remote")
+    push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
+    # a tree whose entries are named "..": the path ../../../evil below the staging dir
+    blob = _git(remote, "hash-object", "-w", "--stdin", stdin="pwned")
+    tree = _git(remote, "mktree", stdin=f"100644 blob {blob}\tevil\n")
+    for _ in range(2):
+        tree = _git(remote, "mktree", stdin=f"040000 tree {tree}\t..\n")
+    _retag(remote, roots[0].name, _tree_with(remote, roots[0].name, f"040000 tree {tree}\t.."))
+    fresh = tmp_path / "area" / "collaborator"
+    with pytest.raises(SyncError, match="refusing the remote's path '../../../evil'"):
+        pull(configs[0], fresh, REPO_ID, roots[0].name, str(remote))
+    written = [p for p in tmp_path.rglob("evil")]
+    assert written == [] and not (fresh / "reacher_demos").exists()
+    assert not list(fresh.glob(".tmp-*"))
+
+
+def test_a_symlink_on_the_remote_is_refused(two_versions, tmp_path):
+    configs, out, roots = two_versions
+    remote = git_remote(tmp_path / "remote")
+    push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
+    link = _git(remote, "hash-object", "-w", "--stdin", stdin=str(tmp_path / "target"))
+    _retag(remote, roots[0].name, _tree_with(remote, roots[0].name, f"120000 blob {link}\tlink"))
+    with pytest.raises(SyncError, match="'link' is a blob of mode 120000"):
+        pull(configs[0], tmp_path / "fresh", REPO_ID, roots[0].name, str(remote))
+    assert not (tmp_path / "fresh" / "reacher_demos").exists()
+
+
+def _publish_edited(remote: Path, root: Path, tmp: Path, edit) -> str:
+    """Publish an edited copy of the dataset ``root`` under its own version tag, moving the
+    tag (bypassing push's checks, as a hostile or careless remote may)."""
+    from pipeline.remotes.git_lfs import GitLfsRemote
+
+    copy = tmp / "edited" / root.name
+    shutil.copytree(root, copy)
+    edit(copy)
+    backend = GitLfsRemote(str(remote))
+    _git(remote, "tag", "-d", root.name)
+    backend.publish(copy, root.name, "edited")
+    return root.name
+
+
+def _lineage_of(copy: Path) -> tuple[Path, dict]:
+    path = copy / "meta" / "wtl_lineage.json"
+    return path, json.loads(path.read_text())
+
+
+def test_a_lineage_naming_a_path_outside_out_is_refused(two_versions, tmp_path):
+    configs, out, roots = two_versions
+    remote = git_remote(tmp_path / "remote")
+
+    def escape(copy: Path) -> None:
+        path, lineage = _lineage_of(copy)
+        path.write_text(json.dumps({**lineage, "stage": "../../X"}))
+
+    push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
+    tag = _publish_edited(remote, roots[0], tmp_path, escape)
+    fresh = tmp_path / "area" / "collaborator"
+    with pytest.raises(SyncError, match="names stage '../../X', not a stage of"):
+        pull(configs[0], fresh, REPO_ID, tag, str(remote))
+    assert not (tmp_path / "area" / "X").exists() and not (tmp_path / "X").exists()
+    assert not list(fresh.glob(".tmp-*"))
+
+
+def test_content_swapped_behind_a_moved_tag_is_refused(two_versions, tmp_path):
+    from pipeline.lineage import content_manifest
+
+    configs, out, roots = two_versions
+    remote = git_remote(tmp_path / "remote")
+    push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
+    mine = tmp_path / "mine"
+    placed, _ = pull(configs[0], mine, REPO_ID, roots[0].name, str(remote))
+
+    def swap_card(copy: Path) -> None:
+        (copy / "README.md").write_text("other content\n")
+
+    _publish_edited(remote, roots[0], tmp_path / "a", swap_card)
+    # the lineage's manifest no longer matches: caught on a first pull anywhere
+    with pytest.raises(SyncError, match="manifest its lineage promises: README.md"):
+        pull(configs[0], tmp_path / "fresh", REPO_ID, roots[0].name, str(remote))
+
+    def swap_consistently(copy: Path) -> None:
+        swap_card(copy)
+        path, lineage = _lineage_of(copy)
+        path.write_text(json.dumps({**lineage, "manifest": content_manifest(copy)}))
+
+    _publish_edited(remote, roots[0], tmp_path / "b", swap_consistently)
+    # a consistent swap: where this --out pulled the tag before, the moved tag is refused
+    shutil.rmtree(placed)
+    with pytest.raises(SyncError, match="the tag moved"):
+        pull(configs[0], mine, REPO_ID, roots[0].name, str(remote))
+    assert not placed.exists()
+
+
+def test_temporary_clones_never_hold_the_remote_url(two_versions, tmp_path):
+    from pipeline.remotes.git_lfs import GitLfsRemote
+
+    remote = git_remote(tmp_path / "remote")
+    backend = GitLfsRemote(f"file://user:p@ss{'@'}word@localhost{remote}")
+    assert "p@ss" not in str(backend) and "word" not in str(backend)
+    work = backend._workdir()
+    try:
+        assert str(remote) not in (work / ".git" / "config").read_text()
+    finally:
+        shutil.rmtree(work)
+    # a clone a killed process left behind goes with the next one made
+    leftover = Path(tempfile.gettempdir()) / "wtl-git-999999999-left"
+    leftover.mkdir(exist_ok=True)
+    shutil.rmtree(GitLfsRemote(str(remote))._workdir())
+    assert not leftover.exists()
+
+
+def test_a_pull_from_a_missing_remote_creates_nothing(two_versions, tmp_path):
+    configs, _, roots = two_versions
+    fresh = tmp_path / "fresh"
+    with pytest.raises(SyncError):
+        pull(configs[0], fresh, REPO_ID, roots[0].name, str(tmp_path / "no_such_remote"))
+    assert not fresh.exists()
+
+
+def test_an_unreachable_hub_is_one_line(two_versions, tmp_path):
+    configs, _, roots = two_versions
+    env = {**os.environ, "HF_ENDPOINT": f"http://127.0.0.1:{free_port()}", "HF_HUB_OFFLINE": "0"}
+    done = wtl_cli(
+        "pull", REPO_ID, "--revision", roots[0].name, config=configs[0], out=tmp_path, env=env
+    )
+    assert done.returncode == 2 and "cannot reach the hub" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+
+
+def test_a_second_run_of_a_version_is_the_same_content(two_versions, tmp_path):
+    """stats.json keys sorted, times kept out of the lineage: another process's run of the
+    same version (other hash seed) writes identical files, so pushing it is a no-op."""
+    from pipeline.lineage import content_manifest
+
+    configs, out, roots = two_versions
+    script = (
+        "import sys\nfrom pipeline.config import load_config\nfrom pipeline.runner import run\n"
+        f"run(load_config({str(configs[0].path)!r}, 'smoke'), sys.argv[1], ['reacher_demos'],"
+        " quiet=True, log=lambda *_: None)\n"
+    )
+    again = tmp_path / "again"
+    env = {**os.environ, "PYTHONHASHSEED": "12345"}
+    subprocess.run([sys.executable, "-c", script, str(again)], env=env, check=True, cwd=ROOT)
+    other = again / "reacher_demos" / roots[0].name
+    assert content_manifest(other) == content_manifest(roots[0])
+    remote = git_remote(tmp_path / "remote")
+    push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
+    assert "nothing sent" in push(configs[0], again, "reacher_demos", REPO_ID, str(remote))

@@ -51,3 +51,35 @@ def toy_sum(params: DoubleParams, ctx) -> None:
     if "extra" in ctx.inputs:
         total += sum(float(v) for v in Path(ctx.inputs["extra"], "values.txt").read_text().split())
     (ctx.output / "values.txt").write_text(str(total))
+
+
+# a pipeline of toy stages for fault injection (tests/test_reliability.py,
+# benchmarks/fault_injection.py): a many-file output, a slow stage and what reads it
+FAULT_PIPELINE = """
+stages:
+  files:
+    fn: toy_files
+    params: {n_files: 400}
+  slow:
+    fn: toy_source
+    params: {n: 3, sleep_s: 1.5}
+  after:
+    fn: toy_double
+    deps: {source: slow}
+"""
+
+
+@dataclass
+class FilesParams:
+    n_files: int = 200
+    sleep_s: float = 0.0
+
+
+@stage("toy_files", params=FilesParams, output="checkpoint")
+def toy_files(params: FilesParams, ctx) -> None:
+    """Many files, each carrying this run's marker: an output mixing two runs' files is
+    caught by comparing it with its lineage's manifest."""
+    marker = f"{time.time_ns()}"
+    for i in range(params.n_files):
+        (ctx.output / f"f{i:04d}.txt").write_text(marker)
+    time.sleep(params.sleep_s)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from pathlib import PurePosixPath
 
 CODEBASE_TAG = "v3.0"  # the tag stock LeRobotDataset resolves
 
@@ -29,9 +30,27 @@ class RemoteFile:
 
 
 def redact(url: str) -> str:
-    """A URL without credentials (user:token@ or ?token=), fit for logs and messages."""
-    url = re.sub(r"//[^/@]+@", "//***@", url)
+    """A URL without credentials (user:token@, up to the last @ before the host, so a raw @
+    inside a password does not leak what follows it; ?token=), fit for logs and messages."""
+    url = re.sub(r"//[^/?#]*@", "//***@", url)
     return re.sub(r"([?&](?:token|access_token|password)=)[^&]+", r"\1***", url)
+
+
+def checked_path(path: str, where: str) -> PurePosixPath:
+    """A remote's file path, refused unless it is a plain relative path below the dataset:
+    not absolute, no ``..``, ``.`` or empty parts, no backslash or NUL (a remote is untrusted
+    input: its paths must not write outside the pull's staging dir)."""
+    parts = path.split("/")
+    bad = (
+        not path
+        or path.startswith("/")
+        or "\\" in path
+        or "\0" in path
+        or any(part in ("", ".", "..") for part in parts)
+    )
+    if bad:
+        raise SyncError(f"{where}: refusing the remote's path {path!r} (not a plain relative path)")
+    return PurePosixPath(path)
 
 
 def make_remote(repo_id: str, remote: str | None):

@@ -12,12 +12,14 @@ import tempfile
 from pathlib import Path
 
 from pipeline.dataset_files import LFS_PATTERNS, is_lfs
-from pipeline.remotes import CODEBASE_TAG, RemoteFile, SyncError, redact
+from pipeline.remotes import CODEBASE_TAG, RemoteFile, SyncError, checked_path, redact
 
 POINTER = re.compile(
     r"version https://git-lfs\.github\.com/spec/v1\noid sha256:([0-9a-f]{64})\nsize (\d+)\n"
 )
 IDENTITY = ("-c", "user.name=wtl", "-c", "user.email=wtl@localhost")
+CLONE_PREFIX = "wtl-git-"
+BLOB_MODES = ("100644", "100755")  # regular files; a symlink (120000) or submodule is refused
 
 
 class GitLfsRemote:
@@ -30,8 +32,11 @@ class GitLfsRemote:
     # -- git plumbing ------------------------------------------------------------------------
     def _git(self, cwd: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
         env = {**os.environ, "GIT_LFS_SKIP_SMUDGE": "1", "GIT_TERMINAL_PROMPT": "0"}
+        # the remote's URL (and so any token in it) is given per command, never written into
+        # the temporary clone's .git/config; git passes it on to git-lfs
+        remote = ("-c", f"remote.origin.url={self.url}")
         done = subprocess.run(
-            ["git", *IDENTITY, *args], cwd=cwd, env=env, capture_output=True, text=True
+            ["git", *IDENTITY, *remote, *args], cwd=cwd, env=env, capture_output=True, text=True
         )
         if check and done.returncode != 0:
             message = redact(done.stderr.strip() or done.stdout.strip())
@@ -39,10 +44,16 @@ class GitLfsRemote:
         return done
 
     def _workdir(self) -> Path:
-        work = Path(tempfile.mkdtemp(prefix="wtl-git-"))
-        self._git(work, "init", "-q", "-b", "main")
-        self._git(work, "lfs", "install", "--local")
-        self._git(work, "remote", "add", "origin", self.url)
+        """A temporary clone, removed by the caller on every exit path; clones that a killed
+        process left behind are removed here."""
+        remove_leftover_clones()
+        work = Path(tempfile.mkdtemp(prefix=f"{CLONE_PREFIX}{os.getpid()}-"))
+        try:
+            self._git(work, "init", "-q", "-b", "main")
+            self._git(work, "lfs", "install", "--local")
+        except BaseException:
+            shutil.rmtree(work, ignore_errors=True)
+            raise
         return work
 
     def _remote_refs(self, work: Path) -> dict[str, str]:
@@ -58,8 +69,11 @@ class GitLfsRemote:
         files = {}
         for entry in filter(None, listing.split("\0")):
             meta, path = entry.split("\t", 1)
-            _, kind, sha, size = meta.split()
-            if kind != "blob" or path == ".gitattributes":
+            mode, kind, sha, size = meta.split()
+            checked_path(path, f"{self} {rev}")
+            if kind != "blob" or mode not in BLOB_MODES:
+                raise SyncError(f"{self} {rev}: {path!r} is a {kind} of mode {mode}, not a file")
+            if path == ".gitattributes":
                 continue
             pointer = (
                 POINTER.fullmatch(self._git(work, "cat-file", "-p", sha).stdout)
@@ -126,8 +140,10 @@ class GitLfsRemote:
             dest.mkdir(parents=True)
             objects = work / ".git" / "lfs" / "objects"
             for path, remote in files.items():
-                target = dest / path
+                target = dest / checked_path(path, str(self))
                 target.parent.mkdir(parents=True, exist_ok=True)
+                if not target.resolve().is_relative_to(dest.resolve()):
+                    raise SyncError(f"{self}: {path!r} would be written outside {dest}")
                 if remote.sha256:
                     source = objects / remote.sha256[:2] / remote.sha256[2:4] / remote.sha256
                     if not source.is_file():
@@ -147,3 +163,21 @@ class GitLfsRemote:
             return files
         finally:
             shutil.rmtree(work, ignore_errors=True)
+
+
+def remove_leftover_clones() -> None:
+    """Temporary clones (``wtl-git-<pid>-*``) of processes that are gone."""
+    for clone in Path(tempfile.gettempdir()).glob(f"{CLONE_PREFIX}*"):
+        pid = clone.name[len(CLONE_PREFIX) :].split("-", 1)[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(clone, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True

@@ -5,9 +5,11 @@ printed or written anywhere by us."""
 from __future__ import annotations
 
 import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
-from pipeline.remotes import CODEBASE_TAG, RemoteFile, SyncError
+from pipeline.remotes import CODEBASE_TAG, RemoteFile, SyncError, checked_path
 
 REPO_TYPE = "dataset"
 
@@ -22,11 +24,23 @@ class HubRemote:
     def __str__(self) -> str:
         return f"{self.api.endpoint}/datasets/{self.repo_id}"
 
+    @contextmanager
+    def _reachable(self) -> Iterator[None]:
+        """A hub that cannot be reached (no network, offline mode, a dead endpoint) is one
+        line naming it, not a traceback."""
+        import httpx
+
+        try:
+            yield
+        except (httpx.TransportError, ConnectionError, TimeoutError) as err:
+            raise SyncError(f"{self}: cannot reach the hub: {str(err).splitlines()[0]}") from None
+
     def _tags(self) -> set[str]:
         from huggingface_hub.errors import HfHubHTTPError
 
         try:
-            refs = self.api.list_repo_refs(self.repo_id, repo_type=REPO_TYPE)
+            with self._reachable():
+                refs = self.api.list_repo_refs(self.repo_id, repo_type=REPO_TYPE)
         except HfHubHTTPError as err:
             if err.response is not None and err.response.status_code == 404:
                 return set()  # no such repository (yet)
@@ -37,11 +51,16 @@ class HubRemote:
         if tag not in self._tags():
             return None
         files = {}
-        for entry in self.api.list_repo_tree(
-            self.repo_id, recursive=True, expand=True, revision=tag, repo_type=REPO_TYPE
-        ):
+        with self._reachable():
+            entries = list(
+                self.api.list_repo_tree(
+                    self.repo_id, recursive=True, expand=True, revision=tag, repo_type=REPO_TYPE
+                )
+            )
+        for entry in entries:
             if not hasattr(entry, "size") or entry.path == ".gitattributes":
                 continue  # folders
+            checked_path(entry.path, str(self))
             lfs = getattr(entry, "lfs", None)
             if lfs:
                 sha256 = lfs["sha256"] if isinstance(lfs, dict) else lfs.sha256
@@ -54,7 +73,8 @@ class HubRemote:
         from huggingface_hub.errors import HfHubHTTPError
 
         try:
-            self._publish(root, tag, message)
+            with self._reachable():
+                self._publish(root, tag, message)
         except HfHubHTTPError as err:  # the server's own words, without our headers or token
             raise SyncError(
                 f"{self}: the hub refused the push: {str(err).splitlines()[0]}"
@@ -79,10 +99,17 @@ class HubRemote:
     def download(self, tag: str, dest: Path) -> dict[str, RemoteFile]:
         from huggingface_hub import snapshot_download
 
-        files = self.published(tag)
+        files = self.published(tag)  # every path checked before anything is written
         if files is None:
             raise SyncError(f"{self}: no tag {tag!r}")
-        snapshot_download(self.repo_id, repo_type=REPO_TYPE, revision=tag, local_dir=dest)
+        with self._reachable():
+            snapshot_download(
+                self.repo_id,
+                repo_type=REPO_TYPE,
+                revision=tag,
+                local_dir=dest,
+                allow_patterns=sorted(files),
+            )
         shutil.rmtree(dest / ".cache", ignore_errors=True)  # huggingface_hub's bookkeeping
         (dest / ".gitattributes").unlink(missing_ok=True)  # the repo's, not the dataset's
         return files

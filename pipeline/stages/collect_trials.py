@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
 import torch
@@ -18,7 +18,8 @@ from pipeline.registry import stage
 from pipeline.rollout import image_observations, make_vector_env, rollout_in_batches
 from pipeline.seeds import small_seed, stream_rng, stream_seed
 from pipeline.suites import get_suite
-from pipeline.tasks import TaskRecord, split_ranges, write_tasks
+from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
+from pipeline.typecheck import Count, Device, Distinct, NonEmpty, Positive
 
 TRIAL_FEATURES = {
     "cond_episode_index": {"dtype": "int64", "shape": (1,), "names": None},
@@ -37,15 +38,17 @@ TRIAL_DOCS = {
 
 @dataclass
 class TrialsParams:
-    trials_per_task: int = 1  # L
+    trials_per_task: Positive = 1  # L
     # which demo conditions a trial: "first", the one meta-test conditions on (the gripper's
     # only demo in the task's original layout, so trial and pi_II's target demo both see the
     # swapped scene, as trial and re-trial do at test time); "any" of the task's demos
     conditioning_demo: Literal["first", "any"] = "first"
-    splits: list[str] = field(default_factory=lambda: ["meta_train"])
-    batch_envs: int = 100
-    device: str = "auto"  # auto: the GPU when present
-    seed: int = 0
+    splits: Annotated[list[Split], NonEmpty(), Distinct()] = field(
+        default_factory=lambda: ["meta_train"]
+    )
+    batch_envs: Positive = 100
+    device: Device = "auto"  # auto: the GPU when present
+    seed: Count = 0
 
 
 @stage("collect_trials", params=TrialsParams, output="dataset", inputs=("demos", "trial_policy"))

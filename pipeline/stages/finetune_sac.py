@@ -16,6 +16,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field, fields
 from multiprocessing import get_context
 from pathlib import Path
+from typing import Annotated
 
 from pipeline.bc_sac import SACSettings, finetune_on_task
 from pipeline.checkpoints import seed_paths
@@ -23,7 +24,8 @@ from pipeline.methods import method
 from pipeline.registry import stage
 from pipeline.seeds import small_seed, stream_seed
 from pipeline.suites import get_suite
-from pipeline.tasks import read_tasks
+from pipeline.tasks import Split, read_tasks
+from pipeline.typecheck import Count, Distinct, NonEmpty, Positive, Seeds
 
 RUNS_FILE = "bc_sac_runs.json"
 
@@ -32,14 +34,16 @@ RUNS_FILE = "bc_sac_runs.json"
 class FinetuneSACParams(SACSettings):
     """SAC's own settings (``SACSettings``: lr, batch, buffer, gamma, tau, entropy...) and:"""
 
-    split: str = "meta_test"
-    n_tasks: int = 8  # the subset: taken in turn from each task group (family), in task order
-    budgets: list[int] = field(default_factory=lambda: [0, 1, 3, 10, 30, 100, 300, 500])
-    bc_seeds: list[int] = field(default_factory=lambda: [0])
-    agents_per_task: int = 1  # SAC agents per task and BC seed (the paper: 4)
-    eval_episodes: int = 10  # held-out episodes of the task measured after each budget
-    workers: int = 2  # agents trained in parallel processes (one torch thread each)
-    seed: int = 0
+    split: Split = "meta_test"
+    n_tasks: Count = 8  # the subset: taken in turn from each task group (family), in task order
+    budgets: Annotated[list[Count], NonEmpty(), Distinct()] = field(
+        default_factory=lambda: [0, 1, 3, 10, 30, 100, 300, 500]
+    )
+    bc_seeds: Seeds = field(default_factory=lambda: [0])
+    agents_per_task: Positive = 1  # SAC agents per task and BC seed (the paper: 4)
+    eval_episodes: Positive = 10  # held-out episodes of the task measured after each budget
+    workers: Positive = 2  # agents trained in parallel processes (one torch thread each)
+    seed: Count = 0
 
 
 @stage(

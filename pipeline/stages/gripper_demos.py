@@ -5,6 +5,7 @@ disagree on what "left" means."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated
 
 from data_cards import render_card
 from pipeline.demos import record_demonstrations
@@ -18,21 +19,22 @@ from pipeline.suites.gripper import (
     select_tasks,
 )
 from pipeline.tasks import SPLITS
+from pipeline.typecheck import AtLeast, Count, Positive
 
 
 @dataclass
 class GripperDemosParams:
-    demos_per_task: int = 2
+    demos_per_task: Annotated[int, AtLeast(2)] = 2  # meta-training imitates another demo
     # how many object sets of each split to use (the paper: 86 / 5 / 5, all 768 tasks);
     # smaller presets take the first sets of each split
-    train_sets: int = N_SETS - 2 * HELD_OUT_SETS
-    val_sets: int = HELD_OUT_SETS
-    test_sets: int = HELD_OUT_SETS
+    train_sets: Positive = N_SETS - 2 * HELD_OUT_SETS
+    val_sets: Count = HELD_OUT_SETS
+    test_sets: Count = HELD_OUT_SETS
     # meta-train tasks beyond the paper's, per (set, family, type) (env.gripper.tasks)
-    extra_train_tasks: int = 0
+    extra_train_tasks: Count = 0
     images: bool = False  # add the scene camera (video) for vision policies
-    batch_envs: int = 64
-    seed: int = 0
+    batch_envs: Positive = 64
+    seed: Count = 0
 
 
 @stage("gripper_demos", params=GripperDemosParams, output="dataset")

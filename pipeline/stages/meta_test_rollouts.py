@@ -26,7 +26,8 @@ from pipeline.methods import PHASES, POLICY_METHODS, code_labels, method
 from pipeline.registry import stage
 from pipeline.rollout import Episode, image_observations, make_vector_env
 from pipeline.suites import get_suite
-from pipeline.tasks import TaskRecord, split_ranges, write_tasks
+from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
+from pipeline.typecheck import Count, Device, Positive
 from policies.factory import load_policy
 
 FINAL = -1  # `snapshot_step` of the final checkpoints' episodes (the meta-test result)
@@ -58,12 +59,12 @@ ROLLOUT_DOCS = {
 
 @dataclass
 class RolloutsParams:
-    split: str = "meta_test"
-    n_tasks: int = 0  # 0: every task of the split
-    curve_tasks: int = 50  # tasks per learning-curve point (the paper: 50)
-    batch_envs: int = 200
-    device: str = "auto"  # auto: the GPU when present
-    seed: int = 0
+    split: Split = "meta_test"
+    n_tasks: Count = 0  # 0: every task of the split
+    curve_tasks: Count = 50  # tasks per learning-curve point (the paper: 50)
+    batch_envs: Positive = 200
+    device: Device = "auto"  # auto: the GPU when present
+    seed: Count = 0
 
 
 def conditioning_demos(bank, split: str, n_tasks: int) -> Demos:

@@ -5,22 +5,24 @@ appendix B), so a demonstration shows the target but not the agent's dynamics.""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated
 
 from data_cards import render_card
 from pipeline.demos import record_demonstrations
 from pipeline.registry import stage
 from pipeline.suites.reacher import FEATURE_DOCS, SUITE, sample_tasks
 from pipeline.tasks import SPLITS
+from pipeline.typecheck import AtLeast, Count, Positive
 
 
 @dataclass
 class ReacherDemosParams:
-    n_train_tasks: int = 2000
-    n_val_tasks: int = 100
-    n_test_tasks: int = 200
-    demos_per_task: int = 2
-    batch_envs: int = 64  # episodes stepped side by side
-    seed: int = 0
+    n_train_tasks: Positive = 2000
+    n_val_tasks: Count = 100
+    n_test_tasks: Count = 200
+    demos_per_task: Annotated[int, AtLeast(2)] = 2  # meta-training imitates another demo
+    batch_envs: Positive = 64  # episodes stepped side by side
+    seed: Count = 0
 
 
 @stage("reacher_demos", params=ReacherDemosParams, output="dataset")

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
 
@@ -19,12 +20,13 @@ from pipeline.seeds import stream_rng
 from pipeline.stages.finetune_sac import RUNS_FILE
 from pipeline.statistics import REPLICATES, interval
 from pipeline.suites import get_suite
+from pipeline.typecheck import AtLeast, Count
 
 
 @dataclass
 class ScoreBCSACParams:
-    replicates: int = REPLICATES
-    seed: int = 0  # the bootstrap's resampling stream
+    replicates: Annotated[int, AtLeast(100)] = REPLICATES
+    seed: Count = 0  # the bootstrap's resampling stream
 
 
 @stage("score_bc_sac", params=ScoreBCSACParams, output="results", inputs=("finetune", "rollouts"))

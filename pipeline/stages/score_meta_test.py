@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from typing import Annotated
 
 from pipeline.plots import group_bars_plot, learning_curve_plot
 from pipeline.registry import stage
@@ -17,6 +18,7 @@ from pipeline.results import RESULTS_FILE, results_key
 from pipeline.scoring import Grids, differences, learning_curves, method_rows
 from pipeline.seeds import stream_rng
 from pipeline.statistics import REPLICATES
+from pipeline.typecheck import AtLeast, Count
 from pipeline.viz import DatasetView, outcome_matrix, write_summary_recording
 
 SUMMARY_RECORDING = "summary.rrd"
@@ -24,9 +26,9 @@ SUMMARY_RECORDING = "summary.rrd"
 
 @dataclass
 class ScoreParams:
-    replicates: int = REPLICATES  # bootstrap replicates per interval
+    replicates: Annotated[int, AtLeast(100)] = REPLICATES  # bootstrap replicates per interval
     summary_recording: bool = False  # also write summary.rrd: the outcome matrix in rerun
-    seed: int = 0  # the bootstrap's resampling stream
+    seed: Count = 0  # the bootstrap's resampling stream
 
 
 @stage("score_meta_test", params=ScoreParams, output="results", inputs=("rollouts",))

@@ -12,7 +12,7 @@ import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import torch
@@ -24,7 +24,15 @@ from pipeline.methods import method, trained_by
 from pipeline.registry import stage
 from pipeline.rollout import make_vector_env
 from pipeline.seeds import small_seed, stream_rng
-from pipeline.typecheck import FieldError, check_fields
+from pipeline.typecheck import (
+    Above,
+    Count,
+    Device,
+    FieldError,
+    Positive,
+    Seeds,
+    check_fields,
+)
 from policies.contextual.configuration_contextual import (
     ACTION_KEY,
     RELATIVE_ACTION_STATS,
@@ -40,15 +48,15 @@ STAGE_SET_FIELDS = {"action_low", "action_high", "optimizer_lr"}
 @dataclass
 class TrainParams:
     policy: str = "mil"  # the method trained (pipeline.methods)
-    steps: int = 2000
-    batch_tasks: int = 100
-    lr: float = 1e-3
+    steps: Positive = 2000
+    batch_tasks: Positive = 100
+    lr: Annotated[float, Above(0)] = 1e-3
     lr_schedule: Literal["constant", "cosine"] = "constant"  # cosine: decays to 0 over the run
-    seeds: list[int] = field(default_factory=lambda: [0])
-    snapshots: int = 5  # evenly spaced checkpoints for the learning curve (0: final only)
-    target_steps: int = 0  # imitation steps per target demo (0: the policy's subsample U)
-    log_every: int = 50
-    device: str = "auto"  # auto: cuda when present, else cpu
+    seeds: Seeds = field(default_factory=lambda: [0])
+    snapshots: Count = 5  # evenly spaced checkpoints for the learning curve (0: final only)
+    target_steps: Count = 0  # imitation steps per target demo (0: the policy's subsample U)
+    log_every: Positive = 50
+    device: Device = "auto"  # auto: cuda when present, else cpu
     policy_config: dict[str, Any] = field(default_factory=dict)  # e.g. {head: mdn}
 
     def __post_init__(self) -> None:

@@ -1,0 +1,216 @@
+"""Faults injected into runs: kills during `--force` replacement, two runs on one `--out`,
+another host's live temp dir, leftovers of killed pulls, a full disk, bad params and files."""
+
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+import toy_stages  # registers the toy stages
+
+from pipeline.cli import main
+from pipeline.config import load_config
+from pipeline.lineage import content_manifest, is_complete, read_lineage
+from pipeline.locks import locked
+from pipeline.runner import run, stage_versions
+
+TESTS = Path(__file__).parent
+FILES = toy_stages.FAULT_PIPELINE
+
+
+def _write(tmp_path: Path, text: str = FILES) -> Path:
+    path = tmp_path / "stages.yaml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def _wtl(path: Path, out: Path, *args: str) -> subprocess.Popen:
+    """`wtl` with the toy stages registered, in its own process."""
+    script = (
+        f"import sys; sys.path.insert(0, {str(TESTS)!r}); import toy_stages\n"
+        "from pipeline.cli import main; sys.exit(main(sys.argv[1:]))\n"
+    )
+    command = [sys.executable, "-c", script, *args, "-c", str(path), "--out", str(out)]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def _whole(output: Path) -> bool:
+    """A finished output whose files are exactly what its lineage's manifest says."""
+    return is_complete(output) and content_manifest(output) == read_lineage(output)["manifest"]
+
+
+def test_a_kill_during_forced_replacement_leaves_the_old_or_the_new_output(tmp_path):
+    path, out = _write(tmp_path), tmp_path / "out"
+    config = load_config(path)
+    final = out / "files" / stage_versions(config)["files"]["version"]
+    run(config, out, ["files"], quiet=True, log=lambda *_: None)
+    rng, outcomes = random.Random(0), []
+    for _ in range(6):
+        proc = _wtl(path, out, "run", "files", "--force", "--quiet")
+        time.sleep(rng.uniform(0.5, 3.0))  # python start-up, then the stage and the swap
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        # never a mix: the output there is whole (old or new), or there is none yet
+        assert not final.exists() or _whole(final)
+        outcomes.append(final.exists())
+        run(config, out, ["files"], quiet=True, log=lambda *_: None)  # cleans, re-makes
+        assert _whole(final) and not list((out / "files").glob(".tmp-*"))
+    assert any(outcomes)
+
+
+def test_two_runs_on_one_out_compute_each_stage_once(tmp_path):
+    path, out = _write(tmp_path), tmp_path / "out"
+    first = _wtl(path, out, "run", "after", "--quiet")
+    time.sleep(0.3)
+    second = _wtl(path, out, "run", "after", "--quiet")
+    logs = [p.communicate(timeout=120)[0] for p in (first, second)]
+    assert [p.returncode for p in (first, second)] == [0, 0], logs
+    runs = [line for log in logs for line in log.splitlines() if line.startswith("[run]")]
+    assert sorted(line.split()[1] for line in runs) == ["after", "slow"]  # once each
+    reused = [line for log in logs for line in log.splitlines() if "made by another run" in line]
+    assert reused, logs
+
+
+def test_a_live_temp_dir_of_another_host_is_left_alone(tmp_path):
+    path, out = _write(tmp_path), tmp_path / "out"
+    config = load_config(path)
+    version = stage_versions(config)["slow"]["version"]
+    live = out / "slow" / f".tmp-{version}-otherhost-4242"
+    live.mkdir(parents=True)
+    holder = subprocess.Popen(  # "the other host": a process holding the version's lock
+        [
+            sys.executable,
+            "-c",
+            "import sys, time; from pipeline.locks import locked\n"
+            "with locked(sys.argv[1]):\n    print('held', flush=True); time.sleep(60)\n",
+            str(out / "slow" / f".lock-{version}"),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        assert main(["gc", "-c", str(path), "--out", str(out)]) == 0
+        assert live.is_dir()  # its writer holds the lock, whatever its pid means here
+    finally:
+        holder.kill()
+        holder.wait()
+    assert main(["gc", "-c", str(path), "--out", str(out)]) == 0
+    assert not live.exists()
+
+
+def test_leftovers_of_a_killed_pull_are_removed(tmp_path):
+    path, out = _write(tmp_path), tmp_path / "out"
+    leftover = out / ".tmp-pull-somehost-999999"
+    (leftover / "dataset").mkdir(parents=True)
+    assert main(["gc", "-c", str(path), "--out", str(out)]) == 0
+    assert not leftover.exists()
+    with locked(out / ".lock-pull-here-1"):  # a pull in progress keeps its staging dir
+        (out / ".tmp-pull-here-1").mkdir()
+        assert main(["gc", "-c", str(path), "--out", str(out)]) == 0
+        assert (out / ".tmp-pull-here-1").is_dir()
+
+
+@pytest.mark.parametrize(
+    "stage, params, key",
+    [
+        ("train_policy", "{policy: bc, batch_tasks: 0}", "batch_tasks: expected int (>= 1)"),
+        ("train_policy", "{policy: bc, seeds: []}", "seeds: expected a list of int (>= 0)"),
+        ("train_policy", "{policy: bc, seeds: [0, 0]}", "without repeats"),
+        ("train_policy", "{policy: bc, steps: -5}", "steps: expected int (>= 1)"),
+        ("train_policy", "{policy: bc, snapshots: -3}", "snapshots: expected int (>= 0)"),
+        ("train_policy", "{policy: foo}", "policy: expected one of 'bc', 'mil'"),
+        ("train_policy", "{policy: bc, lr_schedule: cosinee}", "one of 'constant', 'cosine'"),
+        ("train_policy", "{policy: bc, device: tpu}", "device: expected str (matching"),
+        ("train_policy", "{policy: bc, lr: 0}", "lr: expected float (> 0)"),
+        ("train_policy", "{policy: bc, policy_config: {hidden: [8]}}", "policy_config.hidden"),
+        ("meta_test_rollouts", "{split: meta_tset}", "split: expected one of 'meta_train'"),
+        ("reacher_demos", "{n_train_tasks: 0}", "n_train_tasks: expected int (>= 1)"),
+        ("collect_trials", "{trials_per_task: 0}", "trials_per_task: expected int (>= 1)"),
+    ],
+)
+def test_a_bad_param_is_one_line_and_nothing_is_written(tmp_path, capsys, stage, params, key):
+    deps = {
+        "train_policy": "{demos: d}",
+        "meta_test_rollouts": "{demos: d}",
+        "collect_trials": "{demos: d, trial_policy: d}",
+        "reacher_demos": "{}",
+    }[stage]
+    text = (
+        "stages:\n  d:\n    fn: reacher_demos\n"
+        f"  s:\n    fn: {stage}\n    deps: {deps}\n    params: {params}\n"
+    )
+    path, out = _write(tmp_path, text), tmp_path / "out"
+    assert main(["run", "-c", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"{path}: stages.s.params." in err and key in err, err
+    assert not out.exists()
+
+
+def test_out_that_is_a_file_or_read_only_is_one_line(tmp_path, capsys):
+    path = _write(tmp_path)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main(["run", "files", "-c", str(path), "--out", str(blocker), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(blocker) in err[0], err
+    if os.geteuid() == 0:
+        pytest.skip("root writes to read-only dirs; the read-only case needs another user")
+    read_only = tmp_path / "ro"
+    read_only.mkdir(mode=0o555)
+    assert main(["run", "files", "-c", str(path), "--out", str(read_only), "--quiet"]) == 2
+
+
+def test_a_full_disk_is_one_line_and_leaves_no_temp_dir(tmp_path, capsys):
+    disk = tmp_path / "small"
+    disk.mkdir()
+    mounted = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(disk)], capture_output=True
+    )
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here: {mounted.stderr.decode().strip()}")
+    try:
+        path = _write(
+            tmp_path, "stages:\n  files:\n    fn: toy_files\n    params: {n_files: 400}\n"
+        )
+        assert main(["run", "-c", str(path), "--out", str(disk / "out"), "--quiet"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "No space left on device" in err[0], err
+        assert not list((disk / "out" / "files").glob(".tmp-*"))
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
+
+
+def test_a_truncated_checkpoint_is_one_line_in_wtl_eval(tmp_path, capsys):
+    from policies.factory import make_policy
+
+    make_policy("wtl_bc", 12, 2).save_pretrained(tmp_path / "bc")
+    weights = tmp_path / "bc" / "model.safetensors"
+    weights.write_bytes(weights.read_bytes()[:100])
+    argv = ["eval", f"--policy.path={tmp_path / 'bc'}", "--output_dir", str(tmp_path / "o")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cannot load the checkpoint" in err[0], err
+
+
+def test_duplicate_yaml_keys_are_an_error(tmp_path, capsys):
+    text = "stages:\n  files:\n    fn: toy_files\n  files:\n    fn: toy_source\n"
+    assert main(["status", "-c", str(_write(tmp_path, text)), "--out", str(tmp_path)]) == 2
+    assert "key 'files' given twice (first on line 2)" in capsys.readouterr().err
+
+
+def test_the_lineage_is_the_same_for_the_same_computation(tmp_path):
+    path = _write(tmp_path, "stages:\n  a:\n    fn: toy_source\n")
+    config = load_config(path)
+    first = run(config, tmp_path / "one", quiet=True, log=lambda *_: None)["a"]
+    second = run(config, tmp_path / "two", quiet=True, log=lambda *_: None)["a"]
+    lineage = [json.loads((p / "wtl_lineage.json").read_text()) for p in (first, second)]
+    assert lineage[0] == lineage[1] and "created_at" not in lineage[0]
+    assert lineage[0]["manifest"] == content_manifest(first)
+    assert read_lineage(first)["created_at"]  # the run's times, kept beside it
