@@ -22,15 +22,18 @@ stages:
     deps: {demos: reacher_demos}
     # every reacher policy trains alike: 7,000 steps of batch 100 tasks, cosine-decayed lr
     # (pi_II needs the steps: it reads the reversal from the trial only after a plateau of
-    # about 2,000); each method's lr chosen on meta_val (docs/reacher.md)
-    params: &train
-      policy: bc
-      steps: 7000
-      batch_tasks: 100
-      lr: 0.001
-      lr_schedule: cosine
-      seeds: [0, 1]
-      snapshots: 6
+    # about 2,000); each method's lr chosen on meta_val (docs/reacher.md). BC alone gains
+    # from 14,000 steps on meta_val (-11.72 vs -12.11; MIL and pi_I lose): it gets them
+    params:
+      <<: &train
+        policy: bc
+        steps: 7000
+        batch_tasks: 100
+        lr: 0.001
+        lr_schedule: cosine
+        seeds: [0, 1]
+        snapshots: 6
+      steps: 14000
 
   reacher_mil:
     fn: train_policy
@@ -127,6 +130,7 @@ stages:
     params:
       <<: *gripper_train
       policy: mil
+      lr: 0.00316   # chosen on meta_val: 0.608 vs 0.558 at 1e-3 (docs/meta_val/gripper_sweep1.json)
       policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv}
 
   gripper_mil_maml:
