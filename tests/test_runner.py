@@ -13,7 +13,7 @@ import toy_stages  # noqa: F401  (registers toy_source, toy_double)
 
 from pipeline.cli import main
 from pipeline.config import ConfigError, load_config
-from pipeline.lineage import read_lineage
+from pipeline.lineage import lock_path, read_lineage
 from pipeline.runner import run, stage_versions, status
 
 PIPELINE = """
@@ -110,7 +110,9 @@ def test_failing_stage_leaves_nothing(tmp_path):
     out = tmp_path / "out"
     with pytest.raises(RuntimeError, match="told to fail"):
         quiet_run(config, out, ["source"])
-    assert list((out / "source").iterdir()) == []
+    # no output and no temp dir: only the version's lock file (locks are never deleted)
+    version = status(config, out)[0].version
+    assert list((out / "source").iterdir()) == [lock_path(out, "source", version)]
     assert status(config, out)[0].state == "missing"
 
 
