@@ -139,8 +139,18 @@ def cmd_gc(args: argparse.Namespace) -> int:
     return 0
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("wtl")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown (not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wtl", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"wtl {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("run", help="run stages that are out of date (default: all)")
@@ -197,18 +207,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# the only commands that may reach the network (eval: a hub id as --policy.path)
+HUB_COMMANDS = ("push", "pull", "eval")
+
+
 def main(argv: list[str] | None = None) -> int:
-    os.environ.setdefault("HF_HUB_OFFLINE", "1")
+    argv = sys.argv[1:] if argv is None else argv
+    if not (argv and argv[0] in HUB_COMMANDS):
+        # loading a local dataset never asks the hub (the user's own setting wins)
+        os.environ.setdefault("HF_HUB_OFFLINE", "1")
     os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")
     # a TERM (a timeout, a kill) unwinds like Ctrl-C: every `finally` runs, so temp dirs,
     # temporary clones and servers go with the process
     signal.signal(signal.SIGTERM, _terminated)
-    argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "eval":  # draccus flags (--policy.path=...), as lerobot-eval takes
         return _run_eval(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except BrokenPipeError:  # `wtl results --json | head`: the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except (ConfigError, FileNotFoundError) as err:
         print(f"wtl: error: {err}", file=sys.stderr)
         return 2

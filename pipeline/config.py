@@ -96,7 +96,10 @@ def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfi
     try:
         raw = yaml.load(path.read_text(), Loader=_UniqueKeyLoader)  # noqa: S506 (a safe loader)
     except FileNotFoundError:
-        raise ConfigError(f"{where}: file not found") from None
+        raise ConfigError(
+            f"{where}: file not found (looked for {path.absolute()}; run wtl from the project"
+            " root or pass -c/--config)"
+        ) from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         at = f" line {mark.line + 1}, column {mark.column + 1}:" if mark else ""

@@ -8,12 +8,17 @@ DIR is a policy checkpoint (config.json + model.safetensors) or a training stage
 policy in ``--policy.trial_path``: each episode is then Algorithm 2 (demo, trial, re-trial).
 Demonstrations come from the scripted expert on fresh tasks, or from the meta-test split of a
 demos dataset (``--demos.root``). Writes ``eval_info.json`` in lerobot-eval's shape and, with
-``--eval.videos=K``, MP4s of the first K tasks. Runs the same code as the evaluate stage.
+``--eval.videos=K``, MP4s of the first K tasks. Runs the same code as the
+``meta_test_rollouts`` stage. ``--policy.path`` may also be a hub model id (``org/name``),
+downloaded with huggingface_hub (``HF_ENDPOINT``, ``HF_TOKEN`` as usual). Flags and JSON keys
+beside lerobot-eval's: ``docs/eval.md``.
 """
 
 from __future__ import annotations
 
+import datetime as dt
 import json
+import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,7 +26,7 @@ from pathlib import Path
 import draccus
 import numpy as np
 
-from pipeline.checkpoints import seed_paths
+from pipeline.checkpoints import resolve_device, seed_paths
 from pipeline.meta_test import (
     Demos,
     pad_episodes,
@@ -39,13 +44,16 @@ from policies.factory import PolicyLoadError, checkpoint_type, load_policy
 
 @dataclass
 class PolicyArgs:
+    # a checkpoint dir, a training stage's output (every seed_*/), or a hub model id
     path: str | None = None
-    trial_path: str | None = None  # the WTL trial policy, for a re-trial policy
+    # the WTL trial policy, for a re-trial policy (dir or hub id, as --policy.path)
+    trial_path: str | None = None
+    device: str = "auto"  # cuda, cpu, ... ; auto: the GPU when present
 
 
 @dataclass
 class EnvArgs:
-    type: str = "reacher"
+    type: str = "reacher"  # a suite: reacher or gripper
 
 
 @dataclass
@@ -66,20 +74,39 @@ class EvalCommandConfig:
     env: EnvArgs = field(default_factory=EnvArgs)
     eval: EvalArgs = field(default_factory=EvalArgs)
     demos: DemosArgs = field(default_factory=DemosArgs)
-    output_dir: str = "outputs/eval"
-    seed: int = 1000
-    device: str = "cpu"
+    # default: outputs/eval/<date>/<time>_<env>_<policy type>, as lerobot-eval's
+    output_dir: str | None = None
+    seed: int = 1000  # the seed of the tasks, demos and episodes
 
 
 class EvalInputError(ValueError):
     pass
 
 
+HUB_ID = re.compile(r"[\w.-]+/[\w.-]+")
+
+
+def local_policy_path(path: str, flag: str) -> Path:
+    """``path`` itself, or the snapshot of the hub model ``path`` names (org/name)."""
+    if Path(path).exists() or not HUB_ID.fullmatch(path):
+        return Path(path)
+    from huggingface_hub import snapshot_download
+    from huggingface_hub.errors import HfHubHTTPError, OfflineModeIsEnabled
+
+    try:
+        return Path(snapshot_download(repo_id=path))
+    except (HfHubHTTPError, OfflineModeIsEnabled, OSError) as err:
+        message = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise EvalInputError(
+            f"{flag}={path}: no such directory, and not on the hub: {message}"
+        ) from None
+
+
 def _policy_dirs(path: str | None, flag: str) -> dict[int, Path]:
     if not path:
         raise EvalInputError(f"{flag} is required")
     try:
-        return seed_paths(Path(path))
+        return seed_paths(local_policy_path(path, flag))
     except (PolicyLoadError, FileNotFoundError, NotADirectoryError) as err:
         raise EvalInputError(f"{flag}={path}: {err}") from None
 
@@ -97,14 +124,15 @@ def load_eval_policies(cfg: EvalCommandConfig) -> tuple[str, dict[int, dict]]:
             f"evaluates {sorted(BY_POLICY_TYPE)}"
         )
     name = BY_POLICY_TYPE[policy_type].name
-    per_seed = {s: {name: load_policy(p, policy_type, cfg.device)} for s, p in main.items()}
+    device = resolve_device(cfg.policy.device)
+    per_seed = {s: {name: load_policy(p, policy_type, device)} for s, p in main.items()}
     needs = BY_POLICY_TYPE[policy_type].needs
     if needs:
         trial = _policy_dirs(cfg.policy.trial_path, "--policy.trial_path (the WTL trial policy)")
         for seed in per_seed:
             path = trial.get(seed, trial[min(trial)])
             try:
-                per_seed[seed][needs] = load_policy(path, BY_NAME[needs].policy_type, cfg.device)
+                per_seed[seed][needs] = load_policy(path, BY_NAME[needs].policy_type, device)
             except PolicyLoadError as err:
                 raise EvalInputError(f"--policy.trial_path: {err}") from None
     elif cfg.policy.trial_path:
@@ -165,6 +193,10 @@ def evaluate_policies(cfg: EvalCommandConfig) -> dict:
     }
     envs.close()
     elapsed = time.perf_counter() - started
+    if not cfg.output_dir:  # dated, so one run never overwrites another
+        now = dt.datetime.now()
+        policy_type = BY_NAME[method].policy_type
+        cfg.output_dir = f"outputs/eval/{now:%Y-%m-%d}/{now:%H-%M-%S}_{cfg.env.type}_{policy_type}"
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     videos = record_videos(cfg, suite, demos, policies, results, method, out)
@@ -187,6 +219,7 @@ def eval_info(suite, demos: Demos, results: dict, method: str, elapsed: float, v
             "max_rewards": [float(e.rewards.max()) for e in episodes],
             "successes": [bool(e.success) for e in episodes],
             "video_paths": videos.get(i, []),
+            "predicted_video_paths": [],  # lerobot's key for world-model policies: none here
         }
         per_task.append({"task_group": group, "task_id": int(task_id), "metrics": metrics})
         groups.setdefault(group, []).append(metrics)
@@ -213,6 +246,7 @@ def _aggregate(rows: list[dict], elapsed: float) -> dict:
         "pc_success": 100.0 * float(np.mean(successes)),
         "n_episodes": len(sums),
         "video_paths": [p for r in rows for p in r["video_paths"]],
+        "predicted_video_paths": [],
     }
 
 

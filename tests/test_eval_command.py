@@ -1,6 +1,7 @@
 """`wtl eval`: lerobot-eval's eval_info.json, and clear errors on bad input."""
 
 import json
+import re
 
 import pytest
 
@@ -15,6 +16,7 @@ LEROBOT_OVERALL = {
     "eval_s",
     "eval_ep_s",
     "video_paths",
+    "predicted_video_paths",
 }
 
 
@@ -46,7 +48,13 @@ def test_eval_writes_lerobot_eval_info(checkpoints, tmp_path):
     assert LEROBOT_OVERALL <= set(info["overall"]) and info["overall"]["n_episodes"] == 6
     task = info["per_task"][0]
     assert {"task_group", "task_id", "metrics"} <= set(task)
-    assert {"sum_rewards", "max_rewards", "successes", "video_paths"} <= set(task["metrics"])
+    assert {
+        "sum_rewards",
+        "max_rewards",
+        "successes",
+        "video_paths",
+        "predicted_video_paths",
+    } <= set(task["metrics"])
     for group in info["per_group"].values():
         assert {"avg_sum_reward", "avg_max_reward", "pc_success", "n_episodes"} <= set(group)
     assert info["method"] == "wtl" and "trial_overall" in info["wtl"]
@@ -118,3 +126,16 @@ def test_eval_adapts_the_maml_policy_on_each_tasks_demo(tmp_path):
     assert main(argv) == 0
     info = json.loads((tmp_path / "eval" / "eval_info.json").read_text())
     assert info["method"] == "mil_maml" and info["overall"]["n_episodes"] == 3
+
+
+def test_eval_defaults_to_a_dated_output_dir_and_takes_policy_device(
+    checkpoints, tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    argv = ["eval", f"--policy.path={checkpoints / 'mil'}", "--eval.n_episodes=2"]
+    assert main([*argv, "--policy.device=cpu"]) == 0
+    (info,) = (tmp_path / "outputs" / "eval").glob("*/*/eval_info.json")
+    day, run = info.parent.parent.name, info.parent.name
+    assert re.fullmatch(r"\d{4}-\d{2}-\d{2}", day) and re.fullmatch(
+        r"\d{2}-\d{2}-\d{2}_reacher_wtl_mil", run
+    )

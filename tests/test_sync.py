@@ -223,7 +223,6 @@ def test_pull_through_the_hub_api_loads_in_stock_lerobot(two_versions, olah, tmp
     env = {
         **os.environ,
         "HF_ENDPOINT": endpoint,
-        "HF_HUB_OFFLINE": "0",
         "HF_HUB_DISABLE_PROGRESS_BARS": "1",
     }
     fresh = tmp_path / "collaborator"
@@ -255,7 +254,7 @@ def test_hub_push_to_a_read_only_server_fails_cleanly(two_versions, olah, tmp_pa
     server and are refused; we report that and nothing else happens."""
     configs, out, _ = two_versions
     _, endpoint = olah
-    env = {**os.environ, "HF_ENDPOINT": endpoint, "HF_HUB_OFFLINE": "0", "HF_TOKEN": "hf_s3cret"}
+    env = {**os.environ, "HF_ENDPOINT": endpoint, "HF_TOKEN": "hf_s3cret"}
     pushed = wtl_cli(
         "push", "reacher_demos", "--repo-id", REPO_ID, config=configs[0], out=out, env=env
     )
@@ -408,11 +407,23 @@ def test_a_pull_from_a_missing_remote_creates_nothing(two_versions, tmp_path):
 
 def test_an_unreachable_hub_is_one_line(two_versions, tmp_path):
     configs, _, roots = two_versions
-    env = {**os.environ, "HF_ENDPOINT": f"http://127.0.0.1:{free_port()}", "HF_HUB_OFFLINE": "0"}
+    env = {**os.environ, "HF_ENDPOINT": f"http://127.0.0.1:{free_port()}"}
     done = wtl_cli(
         "pull", REPO_ID, "--revision", roots[0].name, config=configs[0], out=tmp_path, env=env
     )
     assert done.returncode == 2 and "cannot reach the hub" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+    # a user who set HF_HUB_OFFLINE is told that is why
+    done = wtl_cli(
+        "pull",
+        REPO_ID,
+        "--revision",
+        roots[0].name,
+        config=configs[0],
+        out=tmp_path,
+        env={**env, "HF_HUB_OFFLINE": "1"},
+    )
+    assert done.returncode == 2 and "HF_HUB_OFFLINE is set" in done.stderr, done.stderr
     assert len(done.stderr.strip().splitlines()) == 1, done.stderr
 
 
@@ -435,3 +446,39 @@ def test_a_second_run_of_a_version_is_the_same_content(two_versions, tmp_path):
     remote = git_remote(tmp_path / "remote")
     push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
     assert "nothing sent" in push(configs[0], again, "reacher_demos", REPO_ID, str(remote))
+
+
+def test_wtl_eval_takes_a_hub_model_id(olah, tmp_path):
+    """`wtl eval --policy.path=org/name` downloads the checkpoint through the hub API (olah
+    over a git repo), with the environment a user has."""
+    from policies.factory import make_policy
+
+    mirrors, endpoint = olah
+    repo = git_remote(mirrors / "models" / "wtl" / "reacher-mil")
+    make_policy("wtl_mil", 12, 2).save_pretrained(repo)
+    subprocess.run(["git", "-C", str(repo), "add", "."], check=True)
+    subprocess.run(
+        ["git", "-C", str(repo), "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "c"],
+        check=True,
+    )
+    env = {**os.environ, "HF_ENDPOINT": endpoint, "HF_HOME": str(tmp_path / "hf")}
+    out = tmp_path / "eval"
+    argv = ["--policy.path=wtl/reacher-mil", "--env.type=reacher", "--eval.n_episodes=2"]
+    done = subprocess.run(
+        [BIN / "wtl", "eval", *argv, f"--output_dir={out}"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads((out / "eval_info.json").read_text())["overall"]["n_episodes"] == 2
+    missing = subprocess.run(
+        [BIN / "wtl", "eval", "--policy.path=wtl/no-such-model", "--env.type=reacher"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert missing.returncode == 2 and "wtl/no-such-model" in missing.stderr
+    assert len(missing.stderr.strip().splitlines()) == 1, missing.stderr

@@ -29,9 +29,14 @@ class HubRemote:
         """A hub that cannot be reached (no network, offline mode, a dead endpoint) is one
         line naming it, not a traceback."""
         import httpx
+        from huggingface_hub.errors import OfflineModeIsEnabled
 
         try:
             yield
+        except OfflineModeIsEnabled:
+            raise SyncError(
+                f"{self}: HF_HUB_OFFLINE is set in the environment; unset it to push or pull"
+            ) from None
         except (httpx.TransportError, ConnectionError, TimeoutError) as err:
             raise SyncError(f"{self}: cannot reach the hub: {str(err).splitlines()[0]}") from None
 
