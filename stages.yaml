@@ -1,6 +1,6 @@
 # The Watch-Try-Learn pipeline as data. `wtl stages` lists it, `wtl run` runs what is out of
 # date, `wtl status` says why. Params here are the default preset (the CPU main job on 2
-# cores: the reacher ~13 minutes, the gripper state-space pipeline ~56); the presets
+# cores: the reacher ~22 minutes, the gripper state-space pipeline ~59); the presets
 # below override them. A bare `wtl run` runs the default targets (and what they need); the
 # BC + SAC comparison, ~35 min more on 2 cores, runs with `wtl run gripper_bc_sac`.
 default_targets: [reacher_eval, gripper_eval]
@@ -216,6 +216,9 @@ stages:
       bc_seeds: [0]
       agents_per_task: 1
       eval_episodes: 10
+      # 10 trials in which only the critics learn before the actor moves: an untrained
+      # critic took BC's 0.175 to 0 within 30 trials (docs/baselines.md); chosen a priori
+      critic_warmup_trials: 10
       seed: 0
 
   gripper_bc_sac:

@@ -148,3 +148,20 @@ def test_retrial_batches_imitate_another_demo_of_the_trials_task(smoke_pipeline)
     assert (demos.columns["task_id"][cond] == demos.columns["task_id"][target]).all()
     assert batch["trial.observation.state"].shape[1] == trials.states.shape[1]
     assert batch["trial.reward"].shape == batch["trial.mask"].shape
+
+
+def test_rescoring_the_same_rollouts_gives_the_same_results(smoke_pipeline):
+    """The scoring stage is a function of the rollouts dataset alone: deleted and re-made
+    (nothing else re-runs), its results file is the same to the byte."""
+    import shutil
+
+    from pipeline.results import RESULTS_FILE
+    from pipeline.runner import run
+
+    config, out, paths = smoke_pipeline
+    before = (paths["reacher_eval"] / "meta" / RESULTS_FILE).read_bytes()
+    shutil.rmtree(paths["reacher_eval"])
+    ran = []
+    again = run(config, out, ["reacher_eval"], quiet=True, log=ran.append)
+    assert [line.split()[1] for line in ran if line.startswith("[run]")] == ["reacher_eval"]
+    assert (again["reacher_eval"] / "meta" / RESULTS_FILE).read_bytes() == before
