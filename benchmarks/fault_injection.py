@@ -3,7 +3,7 @@
 - ``kills``: `wtl run --preset smoke reacher_eval` killed with SIGKILL at a random moment, N
   times, each time resumed; after every kill every finished output must be whole (its files
   are exactly its lineage's manifest), and the resumed outputs must be byte-identical to an
-  uninterrupted run's.
+  uninterrupted run's, but for the training logs' wall-clock times (``TIMING_FILES``).
 - ``force``: a forced re-run of a 400-file output killed at a random moment, N times: the
   output is always the old one or the new one, never a mix.
 - ``concurrent``: two `wtl run` on one `--out`, N times: each stage computed once.
@@ -59,9 +59,17 @@ def whole_outputs(out: Path) -> tuple[int, int]:
     return finished, broken
 
 
+# training outputs log wall-clock times beside the weights (train_log.csv's elapsed_s and
+# steps_per_s, training.json's wall_s): two runs of one version differ there and only there
+TIMING_FILES = ("train_log.csv", "training.json")
+
+
 def manifests(out: Path) -> dict[str, dict]:
+    """Per finished output, its files' hashes, without the files that log run times."""
     return {
-        f"{v.parent.name}/{v.name}": content_manifest(v)
+        f"{v.parent.name}/{v.name}": {
+            f: h for f, h in content_manifest(v).items() if Path(f).name not in TIMING_FILES
+        }
         for v in sorted(out.glob("*/*"))
         if is_complete(v)
     }
@@ -82,7 +90,11 @@ def kills(n: int, rng: random.Random, tmp: Path) -> dict:
         broken_seen += whole_outputs(out)[1]
     run(config, out, ["reacher_eval"], quiet=True, log=lambda *_: None)
     same = manifests(out) == manifests(reference)
-    return {"kills": kills_done, "not whole after a kill": broken_seen, "resumed identical": same}
+    return {
+        "kills": kills_done,
+        "not whole after a kill": broken_seen,
+        f"resumed identical (but {', '.join(TIMING_FILES)})": same,
+    }
 
 
 def force(n: int, rng: random.Random, tmp: Path) -> dict:
