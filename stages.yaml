@@ -174,7 +174,9 @@ stages:
     params:
       <<: *gripper_train
       policy: wtl
-      lr: 0.003   # chosen on the meta_val tasks: WTL 0.642 vs 0.533 at 1e-3 (docs/gripper_results.md)
+      # chosen on meta_val at the protocol's code: WTL 0.742 at 1e-3, 0.725 at 3e-3, 0.433 at
+      # 1e-2 (K 10; docs/meta_val/gripper_wtl_*.json)
+      lr: 0.001
       policy_config:
         <<: *gripper_policy
         demo_embedding: temporal_conv
