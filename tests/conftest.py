@@ -6,6 +6,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+# the environment pytest started with, as a user's shell has it: what a `wtl` subprocess of a
+# test should see (in-process calls of pipeline.cli.main set HF_HUB_OFFLINE in this process)
+STARTING_ENVIRONMENT = dict(os.environ)
 os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")
 os.environ.setdefault("MUJOCO_GL", "egl")
 sys.path.insert(0, str(Path(__file__).parent))
@@ -41,3 +44,9 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+@pytest.fixture
+def user_env() -> dict[str, str]:
+    """A copy of the environment pytest started with."""
+    return dict(STARTING_ENVIRONMENT)

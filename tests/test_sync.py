@@ -215,13 +215,13 @@ def olah(tmp_path):
         process.wait(timeout=30)
 
 
-def test_pull_through_the_hub_api_loads_in_stock_lerobot(two_versions, olah, tmp_path):
+def test_pull_through_the_hub_api_loads_in_stock_lerobot(two_versions, olah, tmp_path, user_env):
     configs, out, roots = two_versions
     mirrors, endpoint = olah
     remote = git_remote(mirrors / "datasets" / REPO_ID)
     push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
     env = {
-        **os.environ,
+        **user_env,
         "HF_ENDPOINT": endpoint,
         "HF_HUB_DISABLE_PROGRESS_BARS": "1",
     }
@@ -249,12 +249,12 @@ def test_pull_through_the_hub_api_loads_in_stock_lerobot(two_versions, olah, tmp
     assert shape == "(12,)"
 
 
-def test_hub_push_to_a_read_only_server_fails_cleanly(two_versions, olah, tmp_path):
+def test_hub_push_to_a_read_only_server_fails_cleanly(two_versions, olah, tmp_path, user_env):
     """olah implements only the hub's read API: the real client's write calls reach a real
     server and are refused; we report that and nothing else happens."""
     configs, out, _ = two_versions
     _, endpoint = olah
-    env = {**os.environ, "HF_ENDPOINT": endpoint, "HF_TOKEN": "hf_s3cret"}
+    env = {**user_env, "HF_ENDPOINT": endpoint, "HF_TOKEN": "hf_s3cret"}
     pushed = wtl_cli(
         "push", "reacher_demos", "--repo-id", REPO_ID, config=configs[0], out=out, env=env
     )
@@ -405,9 +405,9 @@ def test_a_pull_from_a_missing_remote_creates_nothing(two_versions, tmp_path):
     assert not fresh.exists()
 
 
-def test_an_unreachable_hub_is_one_line(two_versions, tmp_path):
+def test_an_unreachable_hub_is_one_line(two_versions, tmp_path, user_env):
     configs, _, roots = two_versions
-    env = {**os.environ, "HF_ENDPOINT": f"http://127.0.0.1:{free_port()}"}
+    env = {**user_env, "HF_ENDPOINT": f"http://127.0.0.1:{free_port()}"}
     done = wtl_cli(
         "pull", REPO_ID, "--revision", roots[0].name, config=configs[0], out=tmp_path, env=env
     )
@@ -448,7 +448,7 @@ def test_a_second_run_of_a_version_is_the_same_content(two_versions, tmp_path):
     assert "nothing sent" in push(configs[0], again, "reacher_demos", REPO_ID, str(remote))
 
 
-def test_wtl_eval_takes_a_hub_model_id(olah, tmp_path):
+def test_wtl_eval_takes_a_hub_model_id(olah, tmp_path, user_env):
     """`wtl eval --policy.path=org/name` downloads the checkpoint through the hub API (olah
     over a git repo), with the environment a user has."""
     from policies.factory import make_policy
@@ -461,7 +461,7 @@ def test_wtl_eval_takes_a_hub_model_id(olah, tmp_path):
         ["git", "-C", str(repo), "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "c"],
         check=True,
     )
-    env = {**os.environ, "HF_ENDPOINT": endpoint, "HF_HOME": str(tmp_path / "hf")}
+    env = {**user_env, "HF_ENDPOINT": endpoint, "HF_HOME": str(tmp_path / "hf")}
     out = tmp_path / "eval"
     argv = ["--policy.path=wtl/reacher-mil", "--env.type=reacher", "--eval.n_episodes=2"]
     done = subprocess.run(
