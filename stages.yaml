@@ -310,7 +310,7 @@ presets:
     gripper_rollouts: {batch_envs: 40, deps: {mil_maml: null}}
   # The default pipeline with other seeds for every stream: other tasks and demonstrations,
   # other training seeds, other trials, other meta-test layouts and bootstrap resamples.
-  # Whether the ranking holds under it: not yet run (docs/reacher.md, docs/gripper_results.md).
+  # The reacher's ranking holds under it (docs/reacher.md); the gripper's is not yet run.
   reseed:
     reacher_demos: {seed: 1}
     reacher_bc: &reseed_reacher {seeds: [2, 3]}
