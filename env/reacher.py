@@ -55,6 +55,10 @@ class ReacherTask:
     def action_signs(self) -> np.ndarray:
         return np.where(np.asarray(self.reversed), -1.0, 1.0)
 
+    def describe(self) -> str:
+        flips = ",".join("reversed" if r else "normal" for r in self.reversed)
+        return f"reach target {self.target} (joints {flips})"
+
     def to_dict(self) -> dict[str, Any]:
         return {"target": int(self.target), "reversed": [bool(r) for r in self.reversed]}
 
@@ -114,7 +118,10 @@ class ReacherEnv(MujocoEnv):
             height=height,
             camera_name="top",
         )
-        self.task = ReacherTask.from_any(task) if task is not None else None
+        # a task given (here or in reset options) stays; an env never given one draws a task
+        # from each reset's seed (a bare gym.make, as lerobot-eval makes it)
+        self.fixed_task = ReacherTask.from_any(task) if task is not None else None
+        self.task = self.fixed_task
         self._signs = (1.0, 1.0)
         self._goal = (0.0, 0.0)
         self._tip = self.data.body("fingertip").xpos  # live views into mjData
@@ -142,9 +149,8 @@ class ReacherEnv(MujocoEnv):
         # called by MujocoEnv.reset after super().reset(seed) seeded self.np_random
         options = self._reset_options or {}
         if "task" in options:
-            self.task = ReacherTask.from_any(options["task"])
-        elif self.task is None:
-            self.task = ReacherTask.sample(self.np_random)
+            self.fixed_task = ReacherTask.from_any(options["task"])
+        self.task = self.fixed_task or ReacherTask.sample(self.np_random)
         self._signs = tuple(float(x) for x in self.task.action_signs)
         qpos = self.init_qpos + self.np_random.uniform(-0.1, 0.1, size=self.model.nq)
         qvel = self.init_qvel + self.np_random.uniform(-0.005, 0.005, size=self.model.nv)
@@ -161,6 +167,11 @@ class ReacherEnv(MujocoEnv):
 
     def _get_reset_info(self) -> dict[str, Any]:
         return {"task": self.task.to_dict(), "is_success": False}
+
+    @property
+    def task_description(self) -> str:
+        """The task in words (LeRobot's ``lerobot-eval`` reads it into ``observation['task']``)."""
+        return self.task.describe() if self.task is not None else ""
 
     # -- internals -----------------------------------------------------------------------
     def _distance(self) -> float:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import gymnasium as gym
 import mujoco
 import numpy as np
 from gymnasium import spaces
@@ -93,7 +94,10 @@ class GripperEnv(MujocoEnv):
         if obs_type not in OBS_TYPES:
             raise ValueError(f"GripperEnv obs_type {obs_type!r}: expected one of {OBS_TYPES}")
         self.obs_type = obs_type
-        self.task = GripperTask.from_any(task) if task is not None else None
+        # a task given (here or in reset options) stays; an env never given one draws a task
+        # from each reset's seed (a bare gym.make, as lerobot-eval makes it)
+        self.fixed_task = GripperTask.from_any(task) if task is not None else None
+        self.task = self.fixed_task
         self._object_set = self.task.object_set if self.task is not None else 0
         self.max_step = max_speed * FRAME_SKIP * 0.005
         self.max_turn = max_turn * FRAME_SKIP * 0.005
@@ -153,9 +157,13 @@ class GripperEnv(MujocoEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         options = options or {}
         if "task" in options:
-            self.task = GripperTask.from_any(options["task"])
+            self.fixed_task = GripperTask.from_any(options["task"])
+        self.task = self.fixed_task
         if self.task is None:
-            raise ValueError("GripperEnv.reset: no task; pass options={'task': GripperTask(...)}")
+            # seed np_random here (gymnasium's Env.reset) and draw from it: the task is the
+            # seed's, and a later unseeded reset draws on from the same stream
+            gym.Env.reset(self, seed=seed)
+            seed, self.task = None, GripperTask.draw(self.np_random)
         self._use_object_set(self.task.object_set)
         self._forced_layout = options.get("layout")
         return super().reset(seed=seed, options=options)
@@ -199,6 +207,11 @@ class GripperEnv(MujocoEnv):
             "is_success": False,
             "episode_facts": self.facts.copy(),
         }
+
+    @property
+    def task_description(self) -> str:
+        """The task in words (LeRobot's ``lerobot-eval`` reads it into ``observation['task']``)."""
+        return self.task.describe() if self.task is not None else ""
 
     def step(self, action):
         action = np.asarray(action, dtype=np.float64)

@@ -150,6 +150,13 @@ class GripperTask:
             edge=edge,
         )
 
+    @classmethod
+    def draw(cls, rng: np.random.Generator) -> GripperTask:
+        """Any task of the suite: family, type and object set drawn too (a bare env's)."""
+        family = FAMILIES[int(rng.integers(len(FAMILIES)))]
+        task_type = TASK_TYPES[int(rng.integers(len(TASK_TYPES)))]
+        return cls.sample(rng, family, task_type, int(rng.integers(N_SETS)))
+
 
 def task_suite(seed: int = 0, extra_train_tasks: int = 0) -> list[tuple[str, GripperTask]]:
     """The paper's 768 tasks: every object set x family x type, with its split.

@@ -144,8 +144,7 @@ def sample_tasks(counts: dict[str, int], seed: int) -> list[TaskRecord]:
 
 
 def describe(task_id: int, task: ReacherTask) -> str:
-    flips = ",".join("reversed" if r else "normal" for r in task.reversed)
-    return f"reacher task {task_id}: reach target {task.target} (joints {flips})"
+    return f"reacher task {task_id}: {task.describe()}"
 
 
 def reversal_group(facts: dict) -> str:

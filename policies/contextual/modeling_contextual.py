@@ -20,6 +20,8 @@ Context is computed once per episode (``embed_context``) and reused at every ste
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
@@ -36,6 +38,7 @@ from policies.contextual.configuration_contextual import (
     STATE_KEY,
     ContextualPolicyConfig,
 )
+from policies.contextual.processor_contextual import make_contextual_pre_post_processors
 
 DEMO_STATE = "demo.observation.state"
 DEMO_ACTION = "demo.action"  # (B, Td, A) the demo's actions (MAML's inner step imitates them)
@@ -276,10 +279,31 @@ class ContextualPolicy(PreTrainedPolicy):
         condition on them) the demo and trial; the context is embedded from the batch."""
         state = batch[STATE_KEY]
         if self.config.uses_demo or self.config.uses_trial:
+            self._check_context(batch)
             context = self.embed_context(batch)
         else:
             context = state.new_zeros(state.shape[0], 0)
         return self.act(state, context, images=batch.get(self.config.image_key))
+
+    def _check_context(self, batch: dict[str, Tensor]) -> None:
+        """A clear error where a caller (stock ``lerobot-eval``) gives observations only."""
+        needs = [DEMO_STATE] if self.config.uses_demo else []
+        needs += [TRIAL_STATE] if self.config.uses_trial else []
+        missing = [key for key in needs if key not in batch]
+        if missing:
+            context = "a demonstration and a trial" if self.config.uses_trial else "a demonstration"
+            raise ValueError(
+                f"{self.name} acts on {context} of the task, and the batch has no "
+                f"{', '.join(missing)} (stock lerobot-eval gives observations only): evaluate "
+                "it with `wtl eval`, which conditions it on the task's demo (and trial)"
+            )
+
+    def _save_pretrained(self, save_directory: Path, state_dict: dict | None = None) -> None:
+        """config.json and model.safetensors (LeRobot's), and the processors beside them, so
+        LeRobot's ``make_pre_post_processors(cfg, pretrained_path=...)`` loads them."""
+        super()._save_pretrained(save_directory, state_dict=state_dict)
+        for pipeline in make_contextual_pre_post_processors(self.config):
+            pipeline.save_pretrained(save_directory)
 
     @torch.no_grad()
     def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs) -> Tensor:

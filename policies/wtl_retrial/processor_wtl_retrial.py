@@ -1,0 +1,5 @@
+"""LeRobot's processor factory for ``wtl_retrial`` (found by name beside the config)."""
+
+from policies.contextual.processor_contextual import make_contextual_pre_post_processors
+
+make_wtl_retrial_pre_post_processors = make_contextual_pre_post_processors
