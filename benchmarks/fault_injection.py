@@ -3,7 +3,7 @@
 - ``kills``: `wtl run --preset smoke reacher_eval` killed with SIGKILL at a random moment, N
   times, each time resumed; after every kill every finished output must be whole (its files
   are exactly its lineage's manifest), and the resumed outputs must be byte-identical to an
-  uninterrupted run's, but for the training logs' wall-clock times (``TIMING_FILES``).
+  uninterrupted run's (a run's times live in ``wtl_run.json``, outside the manifest).
 - ``force``: a forced re-run of a 400-file output killed at a random moment, N times: the
   output is always the old one or the new one, never a mix.
 - ``concurrent``: two `wtl run` on one `--out`, N times: each stage computed once.
@@ -59,17 +59,10 @@ def whole_outputs(out: Path) -> tuple[int, int]:
     return finished, broken
 
 
-# training outputs log wall-clock times beside the weights (train_log.csv's elapsed_s and
-# steps_per_s, training.json's wall_s): two runs of one version differ there and only there
-TIMING_FILES = ("train_log.csv", "training.json")
-
-
 def manifests(out: Path) -> dict[str, dict]:
-    """Per finished output, its files' hashes, without the files that log run times."""
+    """Per finished output, its files' hashes (every file but the lineage, run and card)."""
     return {
-        f"{v.parent.name}/{v.name}": {
-            f: h for f, h in content_manifest(v).items() if Path(f).name not in TIMING_FILES
-        }
+        f"{v.parent.name}/{v.name}": content_manifest(v)
         for v in sorted(out.glob("*/*"))
         if is_complete(v)
     }
@@ -93,7 +86,7 @@ def kills(n: int, rng: random.Random, tmp: Path) -> dict:
     return {
         "kills": kills_done,
         "not whole after a kill": broken_seen,
-        f"resumed identical (but {', '.join(TIMING_FILES)})": same,
+        "resumed identical": same,
     }
 
 

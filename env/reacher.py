@@ -118,10 +118,7 @@ class ReacherEnv(MujocoEnv):
             height=height,
             camera_name="top",
         )
-        # a task given (here or in reset options) stays; an env never given one draws a task
-        # from each reset's seed (a bare gym.make, as lerobot-eval makes it)
-        self.fixed_task = ReacherTask.from_any(task) if task is not None else None
-        self.task = self.fixed_task
+        self.task = ReacherTask.from_any(task) if task is not None else None
         self._signs = (1.0, 1.0)
         self._goal = (0.0, 0.0)
         self._tip = self.data.body("fingertip").xpos  # live views into mjData
@@ -149,8 +146,9 @@ class ReacherEnv(MujocoEnv):
         # called by MujocoEnv.reset after super().reset(seed) seeded self.np_random
         options = self._reset_options or {}
         if "task" in options:
-            self.fixed_task = ReacherTask.from_any(options["task"])
-        self.task = self.fixed_task or ReacherTask.sample(self.np_random)
+            self.task = ReacherTask.from_any(options["task"])
+        if not self._task_given:
+            self._task = ReacherTask.sample(self.np_random)
         self._signs = tuple(float(x) for x in self.task.action_signs)
         qpos = self.init_qpos + self.np_random.uniform(-0.1, 0.1, size=self.model.nq)
         qvel = self.init_qvel + self.np_random.uniform(-0.005, 0.005, size=self.model.nv)
@@ -167,6 +165,17 @@ class ReacherEnv(MujocoEnv):
 
     def _get_reset_info(self) -> dict[str, Any]:
         return {"task": self.task.to_dict(), "is_success": False}
+
+    @property
+    def task(self) -> ReacherTask | None:
+        """The task the next reset plays. One given (here, in reset options or by
+        ``set_attr("task", ...)``) stays; an env never given one draws a task from each
+        reset's seed (a bare ``gym.make``, as lerobot-eval makes it)."""
+        return self._task
+
+    @task.setter
+    def task(self, task: ReacherTask | None) -> None:
+        self._task, self._task_given = task, task is not None
 
     @property
     def task_description(self) -> str:

@@ -53,7 +53,7 @@ class PolicyArgs:
 
 @dataclass
 class EnvArgs:
-    type: str = "reacher"  # a suite: reacher or gripper
+    type: str = "reacher"  # a suite: reacher or gripper (or wtl_reacher, wtl_gripper)
 
 
 @dataclass
@@ -172,8 +172,8 @@ def make_demos(cfg: EvalCommandConfig, suite, envs) -> Demos:
 
 
 def evaluate_policies(cfg: EvalCommandConfig) -> dict:
-    try:
-        suite = get_suite(cfg.env.type)
+    try:  # lerobot-eval's env type names (our LeRobot env plugin's) name the same suites
+        suite = get_suite(cfg.env.type.removeprefix("wtl_"))
     except ValueError:
         raise EvalInputError(
             f"--env.type={cfg.env.type}: unknown; known: {suite_names()}"

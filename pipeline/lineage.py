@@ -9,7 +9,8 @@
 ...                        wtl_run.json      beside it: when and how long (not content)
 
 The lineage file is the same for the same computation: what the output is, what it was
-computed from, and its content manifest (sha256 of every other file), which a pull checks.
+computed from, and its content manifest (sha256 of every other file but the card), which a
+pull checks.
 The time of the run is kept apart, so two runs of one version have identical content.
 """
 
@@ -27,6 +28,8 @@ from pipeline.locks import held_elsewhere
 
 LINEAGE_FILE = "wtl_lineage.json"
 RUN_FILE = "wtl_run.json"
+# presentation, not content: ``wtl push`` re-renders a dataset's card for the repo it goes to
+CARD_FILE = "README.md"
 TMP_PREFIX = ".tmp-"
 LOCK_PREFIX = ".lock-"
 VERSION = re.compile(r"[0-9a-f]{12}")
@@ -37,12 +40,14 @@ def lineage_path(output_root: Path, kind: str) -> Path:
 
 
 def content_manifest(output_root: Path) -> dict[str, str]:
-    """sha256 of every file below ``output_root`` but the lineage and run files."""
+    """sha256 of every file below ``output_root`` but the lineage, run and card files."""
     root = Path(output_root)
     return {
         path.relative_to(root).as_posix(): digest_file(path).sha256
         for path in sorted(root.rglob("*"))
-        if path.is_file() and path.name not in (LINEAGE_FILE, RUN_FILE)
+        if path.is_file()
+        and path.name not in (LINEAGE_FILE, RUN_FILE)
+        and path.relative_to(root).as_posix() != CARD_FILE
     }
 
 
@@ -117,10 +122,15 @@ def pull_dir(out: Path) -> tuple[Path, Path]:
     return out / f"{TMP_PREFIX}pull-{_owner()}", out / f"{LOCK_PREFIX}pull-{_owner()}"
 
 
+def push_dir(out: Path) -> tuple[Path, Path]:
+    """A push's staging dir (the dataset as it goes out) and the lock it holds meanwhile."""
+    return out / f"{TMP_PREFIX}push-{_owner()}", out / f"{LOCK_PREFIX}push-{_owner()}"
+
+
 def _lock_of(leftover: Path) -> Path | None:
     """The lock whose holder may still be writing ``leftover`` (a ``.tmp-*`` dir)."""
     name = leftover.name[len(TMP_PREFIX) :]
-    if name.startswith("pull-"):
+    if name.startswith(("pull-", "push-")):
         return leftover.parent / (LOCK_PREFIX + name)
     version = name.removeprefix("old-")[:12]
     return leftover.parent / f"{LOCK_PREFIX}{version}" if VERSION.fullmatch(version) else None
@@ -132,7 +142,8 @@ def abandoned_temp_dirs(out: Path) -> list[Path]:
     found = []
     if not out.is_dir():
         return found
-    candidates = [p for p in out.iterdir() if p.name.startswith(f"{TMP_PREFIX}pull-")]
+    staging = (f"{TMP_PREFIX}pull-", f"{TMP_PREFIX}push-")
+    candidates = [p for p in out.iterdir() if p.name.startswith(staging)]
     for stage_root in out.iterdir():
         if stage_root.is_dir() and not stage_root.name.startswith("."):
             candidates += [p for p in stage_root.iterdir() if p.name.startswith(TMP_PREFIX)]

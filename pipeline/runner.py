@@ -46,6 +46,9 @@ class StageContext:
     inputs: dict[str, Path]  # input role -> finished upstream output
     lineage: dict[str, Any]
     quiet: bool = False
+    # what the run measured of itself (wall-clock rates, times): kept in wtl_run.json beside
+    # the lineage, not in the output, so two runs of one version make identical content
+    timings: dict[str, Any] = field(default_factory=dict)
     _bars: list = field(default_factory=list)
 
     def progress(self, total: int, desc: str | None = None, unit: str = "it") -> tqdm:
@@ -216,6 +219,7 @@ def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool
         run_facts = {
             "created_at": datetime.now(UTC).isoformat(),
             "duration_s": round(time.perf_counter() - started, 3),
+            **({"timings": ctx.timings} if ctx.timings else {}),
         }
         write_lineage(tmp, spec.output, lineage, run_facts)
         if final.exists():  # a forced re-run: the old output steps aside, then goes

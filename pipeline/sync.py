@@ -16,15 +16,19 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import shutil
 from pathlib import Path
 
+from data_cards import rerender_card
 from pipeline.dataset_files import incomplete, manifest
 from pipeline.lineage import (
+    CARD_FILE,
     VERSION,
     content_manifest,
     is_complete,
     pull_dir,
+    push_dir,
     read_lineage,
     version_dir,
 )
@@ -33,12 +37,14 @@ from pipeline.remotes import CODEBASE_TAG, RemoteFile, SyncError, make_remote
 
 PULLS_FILE = ".wtl-pulls.json"  # in --out: the manifest digest each (remote, tag) held
 VOLATILE = ("meta/wtl_run.json", "wtl_run.json")  # when a run was, not what it made
+# not compared: when a run was, and the card (rendered for the repo a copy is in)
+NOT_CONTENT = (*VOLATILE, CARD_FILE)
 
 
 def differences(root: Path, remote: dict[str, RemoteFile]) -> list[str]:
     """Files of ``root`` that do not match the remote's checksums (and files only one has)."""
-    local = {p: d for p, d in manifest(root).items() if p not in VOLATILE}
-    remote = {p: f for p, f in remote.items() if p not in VOLATILE}
+    local = {p: d for p, d in manifest(root).items() if p not in NOT_CONTENT}
+    remote = {p: f for p, f in remote.items() if p not in NOT_CONTENT}
     problems = [f"{path}: missing" for path in sorted(set(remote) - set(local))]
     problems += [f"{path}: not on the remote" for path in sorted(set(local) - set(remote))]
     for path in sorted(set(local) & set(remote)):
@@ -78,8 +84,29 @@ def push(config, out: Path, stage: str, repo_id: str, remote: str | None = None)
             f"{backend}: tag {version} already holds different content ({'; '.join(changed[:5])}); "
             "refusing to overwrite a published version"
         )
-    backend.publish(root, version, f"{stage} {version} (wtl push)")
+    staging, lock = push_dir(Path(out))
+    with locked(lock):
+        shutil.rmtree(staging, ignore_errors=True)
+        try:
+            copy = _linked_copy(root, staging / version)
+            rerender_card(root, repo_id, copy / CARD_FILE)  # the card names the repo it is in
+            backend.publish(copy, version, f"{stage} {version} (wtl push)")
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
     return f"{stage} {version}: pushed to {backend} as tag {version} (and {CODEBASE_TAG})"
+
+
+def _linked_copy(root: Path, dest: Path) -> Path:
+    """``root`` as hard links (no bytes copied) but the card, which is re-rendered."""
+    for path in sorted(root.rglob("*")):
+        if path.is_file() and path.relative_to(root).as_posix() != CARD_FILE:
+            target = dest / path.relative_to(root)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            try:
+                os.link(path, target)
+            except OSError:  # another filesystem, or links not allowed
+                shutil.copy2(path, target)
+    return dest
 
 
 def pull(
@@ -159,7 +186,7 @@ def _destination(config, backend, revision: str, lineage: dict) -> tuple[str, st
 
 
 def _manifest_differences(actual: dict[str, str], promised: dict[str, str]) -> list[str]:
-    actual = {p: d for p, d in actual.items() if p not in VOLATILE}
+    actual = {p: d for p, d in actual.items() if p not in NOT_CONTENT}
     problems = [f"{p}: missing" for p in sorted(set(promised) - set(actual))]
     problems += [f"{p}: not in the manifest" for p in sorted(set(actual) - set(promised))]
     problems += [

@@ -8,44 +8,40 @@ distinct, non-negative), ``device: Device``.
 
 from __future__ import annotations
 
+import operator
 import re
 import types
 import typing
 from dataclasses import dataclass
 from typing import Annotated, Any
 
-
-@dataclass(frozen=True)
-class AtLeast:
-    bound: float
-
-    def holds(self, value) -> bool:
-        return value >= self.bound
-
-    def __str__(self) -> str:
-        return f">= {self.bound:g}"
+COMPARISONS = {">=": operator.ge, ">": operator.gt, "<=": operator.le}
 
 
 @dataclass(frozen=True)
-class Above:
+class Bound:
+    """A numeric bound a value must keep (``op`` one of ``COMPARISONS``)."""
+
+    op: str
     bound: float
 
     def holds(self, value) -> bool:
-        return value > self.bound
+        return COMPARISONS[self.op](value, self.bound)
 
     def __str__(self) -> str:
-        return f"> {self.bound:g}"
+        return f"{self.op} {self.bound:g}"
 
 
-@dataclass(frozen=True)
-class AtMost:
-    bound: float
+def AtLeast(bound: float) -> Bound:  # a function, named as the constraint it declares
+    return Bound(">=", bound)
 
-    def holds(self, value) -> bool:
-        return value <= self.bound
 
-    def __str__(self) -> str:
-        return f"<= {self.bound:g}"
+def Above(bound: float) -> Bound:
+    return Bound(">", bound)
+
+
+def AtMost(bound: float) -> Bound:
+    return Bound("<=", bound)
 
 
 @dataclass(frozen=True)

@@ -64,7 +64,7 @@ def test_eval_single_policy_with_video(checkpoints, tmp_path):
     argv = [
         "eval",
         f"--policy.path={checkpoints / 'mil'}",
-        "--env.type=reacher",
+        "--env.type=wtl_reacher",  # lerobot-eval's name of the env type works too
         "--eval.n_episodes=2",
         f"--output_dir={tmp_path}",
         "--eval.videos=1",

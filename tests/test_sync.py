@@ -26,7 +26,7 @@ from pipeline.sync import pull, push
 
 BIN = Path(sys.executable).parent
 OLAH_VENV = ROOT / ".venv-olah"
-REPO_ID = "wtl/reacher_demos"
+REPO_ID = "alice/wtl-reacher-demos"  # not the repo id a stage renders its card with
 
 
 def git_remote(path: Path) -> Path:
@@ -70,6 +70,11 @@ def two_versions(tmp_path_factory):
     return configs, out, roots
 
 
+def content_files(root: Path) -> dict:
+    """Every file's digest (sha256) but the card's, which a push renders for its repo."""
+    return {path: digest for path, digest in manifest(root).items() if path != "README.md"}
+
+
 def test_round_trip_of_two_versions_is_byte_identical_and_up_to_date(two_versions, tmp_path):
     configs, out, roots = two_versions
     remote = git_remote(tmp_path / "remote")
@@ -81,11 +86,16 @@ def test_round_trip_of_two_versions_is_byte_identical_and_up_to_date(two_version
     for config, root in zip(configs, roots, strict=True):
         placed, report = pull(config, fresh, REPO_ID, root.name, str(remote))
         assert placed == fresh / "reacher_demos" / root.name and "up to date" in report
-        assert manifest(placed) == manifest(root)  # every file, byte for byte (sha256)
+        assert content_files(placed) == content_files(root)
+        card = "README.md"
         assert sorted(p.name for p in placed.rglob("*")) == sorted(p.name for p in root.rglob("*"))
+        pushed, local = (placed / card).read_text(), (root / card).read_text()
+        assert f'LeRobotDataset("{REPO_ID}"' in pushed and REPO_ID not in local
+        for part in ("pretty_name:", "## Limitations", "## Citation", "@inproceedings{zhou2020"):
+            assert part in pushed, part
         (line,) = [s for s in status(config, fresh) if s.stage == "reacher_demos"]
         assert line.state == "up to date"
-    assert not list(fresh.glob(".tmp-*"))
+    assert not list(fresh.glob(".tmp-*")) and not list(out.glob(".tmp-*"))
 
 
 def test_same_content_again_is_a_no_op_and_different_content_is_refused(two_versions, tmp_path):
@@ -95,12 +105,13 @@ def test_same_content_again_is_a_no_op_and_different_content_is_refused(two_vers
     before = tags(remote)
     assert "nothing sent" in push(configs[0], out, "reacher_demos", REPO_ID, str(remote))
     assert tags(remote) == before
-    # the same version with other bytes (here: an edited card) must not replace what is published
+    # the same version with other bytes (here: edited task facts) must not replace what is
+    # published
     edited = tmp_path / "edited"
     shutil.copytree(out, edited)
-    card = edited / "reacher_demos" / roots[0].name / "README.md"
-    card.write_text(card.read_text() + "\nedited\n")
-    with pytest.raises(SyncError, match="different content.*README.md"):
+    facts = edited / "reacher_demos" / roots[0].name / "meta" / "wtl_tasks.json"
+    facts.write_text(facts.read_text() + "\n")
+    with pytest.raises(SyncError, match="different content.*wtl_tasks.json"):
         push(configs[0], edited, "reacher_demos", REPO_ID, str(remote))
     assert tags(remote) == before
 
@@ -231,7 +242,9 @@ def test_pull_through_the_hub_api_loads_in_stock_lerobot(two_versions, olah, tmp
     )
     assert pulled.returncode == 0, pulled.stderr
     assert "verified" in pulled.stdout and endpoint in pulled.stdout
-    assert manifest(fresh / "reacher_demos" / roots[0].name) == manifest(roots[0])
+    placed = fresh / "reacher_demos" / roots[0].name
+    assert content_files(placed) == content_files(roots[0])
+    assert f'LeRobotDataset("{REPO_ID}"' in (placed / "README.md").read_text()
     assert not (fresh / "reacher_demos" / roots[0].name / ".gitattributes").exists()
     stock_root = str(tmp_path / "stock")
     script = (
@@ -358,16 +371,16 @@ def test_content_swapped_behind_a_moved_tag_is_refused(two_versions, tmp_path):
     mine = tmp_path / "mine"
     placed, _ = pull(configs[0], mine, REPO_ID, roots[0].name, str(remote))
 
-    def swap_card(copy: Path) -> None:
-        (copy / "README.md").write_text("other content\n")
+    def swap_facts(copy: Path) -> None:
+        (copy / "meta" / "wtl_tasks.json").write_text("[]\n")
 
-    _publish_edited(remote, roots[0], tmp_path / "a", swap_card)
+    _publish_edited(remote, roots[0], tmp_path / "a", swap_facts)
     # the lineage's manifest no longer matches: caught on a first pull anywhere
-    with pytest.raises(SyncError, match="manifest its lineage promises: README.md"):
+    with pytest.raises(SyncError, match="manifest its lineage promises: meta/wtl_tasks.json"):
         pull(configs[0], tmp_path / "fresh", REPO_ID, roots[0].name, str(remote))
 
     def swap_consistently(copy: Path) -> None:
-        swap_card(copy)
+        swap_facts(copy)
         path, lineage = _lineage_of(copy)
         path.write_text(json.dumps({**lineage, "manifest": content_manifest(copy)}))
 

@@ -94,10 +94,7 @@ class GripperEnv(MujocoEnv):
         if obs_type not in OBS_TYPES:
             raise ValueError(f"GripperEnv obs_type {obs_type!r}: expected one of {OBS_TYPES}")
         self.obs_type = obs_type
-        # a task given (here or in reset options) stays; an env never given one draws a task
-        # from each reset's seed (a bare gym.make, as lerobot-eval makes it)
-        self.fixed_task = GripperTask.from_any(task) if task is not None else None
-        self.task = self.fixed_task
+        self.task = GripperTask.from_any(task) if task is not None else None
         self._object_set = self.task.object_set if self.task is not None else 0
         self.max_step = max_speed * FRAME_SKIP * 0.005
         self.max_turn = max_turn * FRAME_SKIP * 0.005
@@ -157,13 +154,12 @@ class GripperEnv(MujocoEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         options = options or {}
         if "task" in options:
-            self.fixed_task = GripperTask.from_any(options["task"])
-        self.task = self.fixed_task
-        if self.task is None:
+            self.task = GripperTask.from_any(options["task"])
+        if not self._task_given:
             # seed np_random here (gymnasium's Env.reset) and draw from it: the task is the
             # seed's, and a later unseeded reset draws on from the same stream
             gym.Env.reset(self, seed=seed)
-            seed, self.task = None, GripperTask.draw(self.np_random)
+            seed, self._task = None, GripperTask.draw(self.np_random)
         self._use_object_set(self.task.object_set)
         self._forced_layout = options.get("layout")
         return super().reset(seed=seed, options=options)
@@ -207,6 +203,17 @@ class GripperEnv(MujocoEnv):
             "is_success": False,
             "episode_facts": self.facts.copy(),
         }
+
+    @property
+    def task(self) -> GripperTask | None:
+        """The task the next reset plays. One given (here, in reset options or by
+        ``set_attr("task", ...)``) stays; an env never given one draws a task from each
+        reset's seed (a bare ``gym.make``, as lerobot-eval makes it)."""
+        return self._task
+
+    @task.setter
+    def task(self, task: GripperTask | None) -> None:
+        self._task, self._task_given = task, task is not None
 
     @property
     def task_description(self) -> str:

@@ -173,15 +173,10 @@ def train(
             window.append(float(loss.detach()))
             if step % params.log_every == 0 or step == params.steps:
                 elapsed = time.perf_counter() - started
-                row = {
-                    "step": step,
-                    "loss": float(np.mean(window)),
-                    "elapsed_s": elapsed,
-                    "steps_per_s": step / elapsed,
-                }
+                row = {"step": step, "loss": float(np.mean(window))}
                 log_rows.append(row)
                 bar.set_postfix(
-                    seed=seed, loss=f"{row['loss']:.4f}", steps_s=f"{row['steps_per_s']:.0f}"
+                    seed=seed, loss=f"{row['loss']:.4f}", steps_s=f"{step / elapsed:.0f}"
                 )
                 window = []
             if step in keep and step != params.steps:
@@ -194,10 +189,11 @@ def train(
             writer = csv.DictWriter(f, fieldnames=list(log_rows[0]))
             writer.writeheader()
             writer.writerows(log_rows)
-        summary["seeds"][str(seed)] = {
-            "final_loss": log_rows[-1]["loss"],
-            "steps_per_s": log_rows[-1]["steps_per_s"],
-            "wall_s": log_rows[-1]["elapsed_s"],
+        summary["seeds"][str(seed)] = {"final_loss": log_rows[-1]["loss"]}
+        wall = time.perf_counter() - started
+        ctx.timings[f"seed_{seed}"] = {
+            "wall_s": round(wall, 3),
+            "steps_per_s": round(params.steps / wall, 1),
         }
     (Path(ctx.output) / "training.json").write_text(json.dumps(summary, indent=2) + "\n")
 
