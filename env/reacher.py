@@ -37,6 +37,7 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
 from env import REACHER_STEPS
+from env.task_slot import TaskSlot
 
 DATA_FILES = ("assets/reacher.xml",)  # hashed into the code version of what imports this
 ASSET = Path(__file__).parent / DATA_FILES[0]
@@ -90,7 +91,7 @@ def sample_targets(rng: np.random.Generator, radius: float = 0.2, min_gap: float
                 return points
 
 
-class ReacherEnv(MujocoEnv):
+class ReacherEnv(TaskSlot, MujocoEnv):
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 50}
 
     def __init__(
@@ -147,8 +148,8 @@ class ReacherEnv(MujocoEnv):
         options = self._reset_options or {}
         if "task" in options:
             self.task = ReacherTask.from_any(options["task"])
-        if not self._task_given:
-            self._task = ReacherTask.sample(self.np_random)
+        if not self.task_given:
+            self.play_drawn(ReacherTask.sample(self.np_random))
         self._signs = tuple(float(x) for x in self.task.action_signs)
         qpos = self.init_qpos + self.np_random.uniform(-0.1, 0.1, size=self.model.nq)
         qvel = self.init_qvel + self.np_random.uniform(-0.005, 0.005, size=self.model.nv)
@@ -166,21 +167,6 @@ class ReacherEnv(MujocoEnv):
     def _get_reset_info(self) -> dict[str, Any]:
         return {"task": self.task.to_dict(), "is_success": False}
 
-    @property
-    def task(self) -> ReacherTask | None:
-        """The task the next reset plays. One given (here, in reset options or by
-        ``set_attr("task", ...)``) stays; an env never given one draws a task from each
-        reset's seed (a bare ``gym.make``, as lerobot-eval makes it)."""
-        return self._task
-
-    @task.setter
-    def task(self, task: ReacherTask | None) -> None:
-        self._task, self._task_given = task, task is not None
-
-    @property
-    def task_description(self) -> str:
-        """The task in words (LeRobot's ``lerobot-eval`` reads it into ``observation['task']``)."""
-        return self.task.describe() if self.task is not None else ""
 
     # -- internals -----------------------------------------------------------------------
     def _distance(self) -> float:

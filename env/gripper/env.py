@@ -52,6 +52,7 @@ from env.gripper.observation import (
 )
 from env.gripper.scene import EDGES, SCENE_XML, TABLE_INNER, SceneIds, build_model
 from env.gripper.tasks import GripperTask
+from env.task_slot import TaskSlot
 
 MAX_EPISODE_STEPS = GRIPPER_STEPS
 FRAME_SKIP = 20
@@ -78,7 +79,7 @@ def yaw_quat(yaw: float) -> np.ndarray:
     return np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
 
 
-class GripperEnv(MujocoEnv):
+class GripperEnv(TaskSlot, MujocoEnv):
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 10}
 
     def __init__(
@@ -155,11 +156,12 @@ class GripperEnv(MujocoEnv):
         options = options or {}
         if "task" in options:
             self.task = GripperTask.from_any(options["task"])
-        if not self._task_given:
+        if not self.task_given:
             # seed np_random here (gymnasium's Env.reset) and draw from it: the task is the
             # seed's, and a later unseeded reset draws on from the same stream
             gym.Env.reset(self, seed=seed)
-            seed, self._task = None, GripperTask.draw(self.np_random)
+            self.play_drawn(GripperTask.draw(self.np_random))
+            seed = None  # seeded already: MujocoEnv.reset must not reseed
         self._use_object_set(self.task.object_set)
         self._forced_layout = options.get("layout")
         return super().reset(seed=seed, options=options)
@@ -204,21 +206,6 @@ class GripperEnv(MujocoEnv):
             "episode_facts": self.facts.copy(),
         }
 
-    @property
-    def task(self) -> GripperTask | None:
-        """The task the next reset plays. One given (here, in reset options or by
-        ``set_attr("task", ...)``) stays; an env never given one draws a task from each
-        reset's seed (a bare ``gym.make``, as lerobot-eval makes it)."""
-        return self._task
-
-    @task.setter
-    def task(self, task: GripperTask | None) -> None:
-        self._task, self._task_given = task, task is not None
-
-    @property
-    def task_description(self) -> str:
-        """The task in words (LeRobot's ``lerobot-eval`` reads it into ``observation['task']``)."""
-        return self.task.describe() if self.task is not None else ""
 
     def step(self, action):
         action = np.asarray(action, dtype=np.float64)
