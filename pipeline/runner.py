@@ -36,6 +36,13 @@ from pipeline.locks import locked
 from pipeline.registry import get_stage
 
 
+def _torch_threads() -> dict[str, int]:
+    """torch's intra-op threads, where the stage used torch: CPU sums are ordered by it, so
+    two trainings are bit-identical only at the same count."""
+    torch = sys.modules.get("torch")
+    return {"torch_threads": torch.get_num_threads()} if torch is not None else {}
+
+
 @dataclass
 class StageContext:
     """What a stage function gets besides its params: where to read and where to write."""
@@ -220,6 +227,7 @@ def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool
             "created_at": datetime.now(UTC).isoformat(),
             "duration_s": round(time.perf_counter() - started, 3),
             **({"timings": ctx.timings} if ctx.timings else {}),
+            **_torch_threads(),
         }
         write_lineage(tmp, spec.output, lineage, run_facts)
         if final.exists():  # a forced re-run: the old output steps aside, then goes

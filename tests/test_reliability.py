@@ -37,7 +37,13 @@ def _wtl(path: Path, out: Path, *args: str) -> subprocess.Popen:
         "from pipeline.cli import main; sys.exit(main(sys.argv[1:]))\n"
     )
     command = [sys.executable, "-c", script, *args, "-c", str(path), "--out", str(out)]
-    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},  # each log line as it happens
+    )
 
 
 def _whole(output: Path) -> bool:
@@ -65,9 +71,11 @@ def test_a_kill_during_forced_replacement_leaves_the_old_or_the_new_output(tmp_p
 
 
 def test_two_runs_on_one_out_compute_each_stage_once(tmp_path):
-    path, out = _write(tmp_path), tmp_path / "out"
+    # slow enough that the second run (started with the first; each spends seconds importing
+    # torch) finds the first inside it even on a loaded machine
+    slower = toy_stages.FAULT_PIPELINE.replace("sleep_s: 1.5", "sleep_s: 6")
+    path, out = _write(tmp_path, slower), tmp_path / "out"
     first = _wtl(path, out, "run", "after", "--quiet")
-    time.sleep(0.3)
     second = _wtl(path, out, "run", "after", "--quiet")
     logs = [p.communicate(timeout=120)[0] for p in (first, second)]
     assert [p.returncode for p in (first, second)] == [0, 0], logs
@@ -214,3 +222,21 @@ def test_the_lineage_is_the_same_for_the_same_computation(tmp_path):
     assert lineage[0] == lineage[1] and "created_at" not in lineage[0]
     assert lineage[0]["manifest"] == content_manifest(first)
     assert read_lineage(first)["created_at"]  # the run's times, kept beside it
+
+
+def test_two_runs_of_a_training_stage_make_identical_files(tmp_path):
+    """Weights, logs and summary byte for byte; the run's wall-clock rates in wtl_run.json."""
+    config = load_config(Path(__file__).resolve().parents[1] / "stages.yaml", "smoke")
+    first, second = (
+        run(config, tmp_path / name, ["reacher_bc"], quiet=True, log=lambda *_: None)[
+            "reacher_bc"
+        ]
+        for name in ("one", "two")
+    )
+    assert content_manifest(first) == content_manifest(second)
+    assert any(path.endswith("train_log.csv") for path in content_manifest(first))
+    run_facts = read_lineage(first)
+    assert run_facts["torch_threads"] >= 1  # what bit-identical training depends on
+    timings = run_facts["timings"]
+    assert set(timings) == {f"seed_{s}" for s in config.stages["reacher_bc"].params["seeds"]}
+    assert all(t["wall_s"] > 0 and t["steps_per_s"] > 0 for t in timings.values())
