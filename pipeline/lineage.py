@@ -23,13 +23,13 @@ import socket
 from pathlib import Path
 from typing import Any
 
+from data_cards import CARD_FILE  # presentation, not content: a push re-renders it
 from pipeline.dataset_files import digest_file
 from pipeline.locks import held_elsewhere
 
 LINEAGE_FILE = "wtl_lineage.json"
 RUN_FILE = "wtl_run.json"
-# presentation, not content: ``wtl push`` re-renders a dataset's card for the repo it goes to
-CARD_FILE = "README.md"
+
 TMP_PREFIX = ".tmp-"
 LOCK_PREFIX = ".lock-"
 VERSION = re.compile(r"[0-9a-f]{12}")
