@@ -12,6 +12,7 @@ from pathlib import Path
 
 from pipeline.config import DEFAULT_PRESET, ConfigError, load_config
 from pipeline.viz_command import add_arguments as viz_arguments
+from pipeline.workers import usable_cpus
 
 DEFAULT_CONFIG = "stages.yaml"
 DEFAULT_OUT = "outputs"
@@ -32,7 +33,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     from pipeline.runner import run
 
     config = load_config(args.config, args.preset)
-    run(config, args.out, args.stages or None, force=args.force, quiet=args.quiet)
+    run(
+        config,
+        args.out,
+        args.stages or None,
+        force=args.force,
+        quiet=args.quiet,
+        jobs=args.jobs,
+        threads=args.threads,
+    )
     from pipeline.results import collect_results, format_table
 
     results = collect_results(config, args.out)
@@ -139,6 +148,13 @@ def cmd_gc(args: argparse.Namespace) -> int:
     return 0
 
 
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text}")
+    return value
+
+
 def _version() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -158,6 +174,21 @@ def build_parser() -> argparse.ArgumentParser:
     _pipeline_args(p)
     p.add_argument("--force", action="store_true", help="re-run the named stages (and deps)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument(
+        "-j",
+        "--jobs",
+        type=_positive,
+        default=usable_cpus(),
+        help="stages run side by side, each in a worker process (default: the usable CPUs, "
+        f"here {usable_cpus()}); changes nothing made",
+    )
+    p.add_argument(
+        "--threads",
+        type=_positive,
+        default=1,
+        help="torch intra-op threads per stage (default 1: robust to a shared machine, and "
+        "results do not depend on the machine's core count); recorded in wtl_run.json",
+    )
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("status", help="up to date / stale (and why) / missing, per stage")

@@ -1,9 +1,10 @@
 """Batched rollouts on gymnasium vector envs.
 
-One call runs N episodes side by side: one ``envs.step`` and one policy call per time step for
-the whole batch. Each sub-env gets its task through ``set_attr`` (envs keep their task across
-resets unless told otherwise) and its own reset seed. Episodes that end early (terminated or
-truncated) stop recording; the batch goes on until every episode has ended.
+One call runs N episodes side by side: one policy call per time step for the whole batch, and
+one step of each sub-env whose episode is still running. Each sub-env gets its task through
+``set_attr`` (envs keep their task across resets unless told otherwise) and its own reset
+seed. Episodes that end early (terminated or truncated) stop recording; the batch goes on
+until every episode has ended.
 
 Observations may be arrays or dicts of arrays (image observations); ``info_keys`` names
 per-step ``info`` entries to keep (e.g. the gripper's ``episode_facts``).
@@ -57,14 +58,25 @@ def rollout(
     max_steps: int,
     info_keys: Sequence[str] = (),
 ) -> list[Episode]:
-    """Run one episode per sub-env of ``envs`` (a gymnasium VectorEnv) with ``act``."""
+    """Run one episode per sub-env of ``envs`` (a gymnasium SyncVectorEnv) with ``act``.
+
+    Only live episodes are stepped: the vector env's own ``step`` would step (and autoreset)
+    every sub-env until the longest episode ends. The policy still sees the whole batch (an
+    ended episode's last observation), so its batch, and with it every action, is the same
+    as when every sub-env was stepped.
+    """
+    from gymnasium.vector.utils import concatenate, create_empty_array
+
     n = envs.num_envs
     if len(tasks) != n or len(seeds) != n:
         raise ValueError(f"need {n} tasks and seeds, got {len(tasks)} and {len(seeds)}")
     envs.set_attr("task", list(tasks))
     obs, _ = envs.reset(seed=[int(s) for s in seeds])
+    space = envs.single_observation_space
+    env_obs = [_row(obs, i) for i in range(n)]
     observations, actions, rewards, successes = [], [], [], []
     infos: dict[str, list] = {key: [] for key in info_keys}
+    last_info: list[dict] = [{} for _ in range(n)]
     alive = np.ones(n, dtype=bool)
     length = np.full(n, max_steps)
     terminated_any = np.zeros(n, dtype=bool)
@@ -72,13 +84,22 @@ def rollout(
         action = np.asarray(act(obs, t), dtype=np.float64)
         observations.append(obs)
         actions.append(action)
-        obs, reward, terminated, truncated, info = envs.step(action)
+        reward = np.zeros(n)
+        terminated = np.zeros(n, dtype=bool)
+        truncated = np.zeros(n, dtype=bool)
+        for i in np.flatnonzero(alive):
+            env_obs[i], reward[i], terminated[i], truncated[i], last_info[i] = envs.envs[i].step(
+                action[i]
+            )
+        obs = concatenate(space, env_obs, create_empty_array(space, n))
         rewards.append(reward)
-        successes.append(np.asarray(info.get("is_success", np.zeros(n, dtype=bool)), dtype=bool))
+        successes.append(np.array([bool(i.get("is_success", False)) for i in last_info]))
         for key in info_keys:
-            if key not in info:
-                raise KeyError(f"rollout: the env's info has no {key!r} (has {sorted(info)})")
-            infos[key].append(np.asarray(info[key]))
+            missing = [i for i in np.flatnonzero(alive) if key not in last_info[i]]
+            if missing:
+                have = sorted(last_info[missing[0]])
+                raise KeyError(f"rollout: the env's info has no {key!r} (has {have})")
+            infos[key].append(np.stack([np.asarray(i[key]) for i in last_info]))
         ended = alive & (terminated | truncated)
         length[ended] = t + 1
         terminated_any |= ended & terminated
@@ -109,6 +130,13 @@ def _stack(observations: list) -> np.ndarray | dict[str, np.ndarray]:
     if isinstance(observations[0], dict):
         return {k: np.stack([o[k] for o in observations], axis=1) for k in observations[0]}
     return np.stack(observations, axis=1)
+
+
+def _row(batch, i: int):
+    """Sub-env ``i``'s observation in a batched one (an array, or a dict of arrays)."""
+    if isinstance(batch, dict):
+        return {k: v[i] for k, v in batch.items()}
+    return batch[i]
 
 
 def _take(batch, i: int, steps: int):

@@ -34,6 +34,7 @@ from pipeline.lineage import (
 )
 from pipeline.locks import locked
 from pipeline.registry import get_stage
+from pipeline.workers import WorkerPool, limit_torch_threads
 
 
 def _torch_threads() -> dict[str, int]:
@@ -158,10 +159,15 @@ def run(
     force: bool = False,
     quiet: bool = False,
     log=_print,
+    jobs: int = 1,
+    threads: int = 1,
 ) -> dict[str, Path]:
     """Run ``targets`` (default: the config's ``default_targets``, else all) and whatever
     they need that is out of date.
 
+    ``jobs`` stages run side by side (in worker processes, each as soon as its inputs are
+    made), each with ``threads`` torch threads. Neither is part of a version; ``threads`` is
+    recorded with each run (CPU sums depend on it), ``jobs`` changes nothing made.
     Returns the output path of every stage in the closure.
     """
     out = Path(out)
@@ -178,23 +184,78 @@ def run(
         shutil.rmtree(leftover, ignore_errors=True)
 
     versions = stage_versions(config)
-    paths: dict[str, Path] = {}
+    paths = {name: version_dir(out, name, versions[name]["version"]) for name in names}
+    todo = []
     for name in names:
-        facts = versions[name]
-        final = version_dir(out, name, facts["version"])
-        paths[name] = final
-        if is_complete(final) and name not in forced:
-            log(f"[skip] {name} {facts['version']} up to date")
-            continue
-        # one run makes a version at a time; a second waits, then uses what the first made
-        lock = lock_path(out, name, facts["version"])
-        with locked(lock, on_wait=lambda n=name: log(f"[wait] {n}: another run is making it")):
-            if is_complete(final) and name not in forced:
-                log(f"[skip] {name} {facts['version']} made by another run")
-                continue
-            log(f"[run]  {name} {facts['version']}")
-            _materialise(config, name, facts, final, paths, out, quiet, log)
+        if is_complete(paths[name]) and name not in forced:
+            log(f"[skip] {name} {versions[name]['version']} up to date")
+        else:
+            todo.append(name)
+    make = [(config, name, versions[name], paths, out, quiet, name in forced) for name in todo]
+    if jobs <= 1 or len(todo) <= 1:
+        if todo:
+            limit_torch_threads(threads)
+        for args in make:
+            _make(*args, log=log)
+    else:
+        _make_concurrently(config, make, jobs, threads)
     return paths
+
+
+def _make(config, name, facts, paths, out: Path, quiet: bool, forced: bool, log=_print) -> None:
+    """Make one stage's version unless another run has (or is making) it."""
+    final = paths[name]
+    # one run makes a version at a time; a second waits, then uses what the first made
+    lock = lock_path(out, name, facts["version"])
+    with locked(lock, on_wait=lambda: log(f"[wait] {name}: another run is making it")):
+        if is_complete(final) and not forced:
+            log(f"[skip] {name} {facts['version']} made by another run")
+            return
+        log(f"[run]  {name} {facts['version']}")
+        _materialise(config, name, facts, final, paths, out, quiet, log)
+
+
+def _make_concurrently(config, make: list[tuple], jobs: int, threads: int) -> None:
+    """Every stage of ``make`` in a worker process, up to ``jobs`` at a time, each as soon as
+    its upstream stages are made. The first failure stops new starts; the stages running then
+    finish, and the failure is raised."""
+    waiting = {args[1]: args for args in make}
+    height = _chain_lengths(config, list(waiting))
+    running: set[str] = set()
+    failure: BaseException | None = None
+    with WorkerPool(min(jobs, len(make)), threads) as pool:
+        while waiting or running:
+            ready = sorted(
+                (
+                    name
+                    for name in waiting
+                    if not set(config.stages[name].deps.values()) & (set(waiting) | running)
+                ),
+                key=lambda name: -height[name],  # stable: ties keep the config's order
+            )
+            while failure is None and ready and pool.idle:
+                name = ready.pop(0)
+                pool.submit(name, _make, *waiting.pop(name))
+                running.add(name)
+            if not running:
+                break
+            for name, ok, value in pool.wait():
+                running.discard(name)
+                if not ok and failure is None:
+                    failure = value
+    if failure is not None:
+        raise failure
+
+
+def _chain_lengths(config, names: list[str]) -> dict[str, int]:
+    """Per stage, the longest chain of ``names`` that waits on it (itself included). Starting
+    the longest chains first keeps the critical path busy (after the gripper's demos: pi_I,
+    whose trials and pi_II wait on it, before BC, whose only dependent is the evaluation)."""
+    length: dict[str, int] = {}
+    for name in reversed(names):  # dependency order reversed: dependents first
+        below = [length[d] for d in names if name in config.stages[d].deps.values()]
+        length[name] = 1 + max(below, default=0)
+    return length
 
 
 def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool, log) -> None:

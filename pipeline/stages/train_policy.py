@@ -163,14 +163,14 @@ def train(
         log_rows, started, window = [], time.perf_counter(), []
         for step in range(1, params.steps + 1):
             batch = to_tensors(sampler.sample(params.batch_tasks, rng), device)
-            loss, _ = policy(batch)
+            loss, logged = policy(batch)  # logged["loss"]: a float, as LeRobot's policies log
             optimizer.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
             optimizer.step()
             if schedule is not None:
                 schedule.step()
-            window.append(float(loss.detach()))
+            window.append(logged["loss"])  # (a second float(loss) would sync a GPU again)
             if step % params.log_every == 0 or step == params.steps:
                 elapsed = time.perf_counter() - started
                 row = {"step": step, "loss": float(np.mean(window))}

@@ -1,0 +1,148 @@
+"""A small pool of worker processes that run one job at a time each.
+
+The runner uses it to run independent stages side by side. Workers are spawned, not forked:
+a forked child of a process that has touched CUDA or torch's thread pools can hang, and a
+spawned worker pays its imports (torch, lerobot: ~10 s) once, then runs any number of jobs.
+Each worker limits torch to ``threads`` intra-op threads before its first job: on a shared
+machine, two processes of one thread each run ~10x faster than one of two threads.
+
+A job is a picklable top-level function and its arguments; its exception comes back to the
+parent and is raised there. A worker that dies (killed, out of memory) is an error naming its
+job. Closing the pool (or leaving its ``with`` block by an exception) stops the workers with
+SIGTERM, which they turn into ``SystemExit`` so that a stage's ``finally`` clauses run.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+from collections.abc import Callable
+from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+from typing import Any
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on (its affinity mask, not the machine's count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def limit_torch_threads(threads: int) -> None:
+    """torch's intra-op threads for this process (CPU sums are ordered by it, so two runs
+    are bit-identical only at the same count: it is recorded with every run)."""
+    import torch
+
+    if torch.get_num_threads() != threads:
+        torch.set_num_threads(threads)
+
+
+class WorkerDied(RuntimeError):
+    """A worker exited while it ran a job."""
+
+
+@dataclass
+class _Worker:
+    process: multiprocessing.process.BaseProcess
+    conn: Connection
+    job: Any = None  # the key of the job it runs, None when idle
+
+
+def _terminated(signum, _frame) -> None:
+    raise SystemExit(128 + signum)
+
+
+def _serve(conn: Connection, threads: int) -> None:
+    signal.signal(signal.SIGTERM, _terminated)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the parent stops us with TERM
+    limit_torch_threads(threads)
+    while True:
+        try:
+            message = conn.recv()
+        except EOFError:  # the parent is gone
+            return
+        if message is None:
+            return
+        key, fn, args = message
+        try:
+            outcome = (key, True, fn(*args))
+        except BaseException as err:  # noqa: BLE001 (the parent re-raises it)
+            outcome = (key, False, err)
+        try:
+            conn.send(outcome)
+        except Exception as err:  # an exception that does not pickle: its text does
+            conn.send((key, False, RuntimeError(f"{type(outcome[2]).__name__}: {err}")))
+
+
+class WorkerPool:
+    """``size`` spawned workers; ``submit`` a job to an idle one, ``wait`` for results."""
+
+    def __init__(self, size: int, threads: int = 1) -> None:
+        context = multiprocessing.get_context("spawn")
+        self._workers: list[_Worker] = []
+        for _ in range(size):
+            parent, child = context.Pipe()
+            process = context.Process(target=_serve, args=(child, threads), daemon=True)
+            process.start()
+            child.close()
+            self._workers.append(_Worker(process, parent))
+
+    @property
+    def idle(self) -> int:
+        return sum(w.job is None for w in self._workers)
+
+    @property
+    def busy(self) -> int:
+        return len(self._workers) - self.idle
+
+    def submit(self, key: Any, fn: Callable, *args: Any) -> None:
+        worker = next(w for w in self._workers if w.job is None)
+        worker.job = key
+        worker.conn.send((key, fn, args))
+
+    def wait(self) -> list[tuple[Any, bool, Any]]:
+        """Block until at least one job ends: (key, ok, result or exception) for each."""
+        busy = {w.conn: w for w in self._workers if w.job is not None}
+        if not busy:
+            return []
+        done = []
+        for conn in wait(list(busy)):
+            worker = busy[conn]
+            try:
+                key, ok, value = conn.recv()
+            except EOFError:
+                worker.process.join(timeout=5)
+                key, ok = worker.job, False
+                value = WorkerDied(
+                    f"the worker running {key} died (exit code {worker.process.exitcode})"
+                )
+                self._workers.remove(worker)  # no job goes to a dead worker
+            worker.job = None
+            done.append((key, ok, value))
+        return done
+
+    def close(self) -> None:
+        """Stop every worker: idle ones are told to exit, busy ones get SIGTERM."""
+        for worker in self._workers:
+            if worker.job is None and worker.process.is_alive():
+                try:
+                    worker.conn.send(None)
+                except OSError:
+                    pass
+            elif worker.process.is_alive():
+                worker.process.terminate()
+        for worker in self._workers:
+            worker.process.join(timeout=30)
+            if worker.process.is_alive():
+                worker.process.kill()
+                worker.process.join()
+            worker.conn.close()
+
+    def __enter__(self) -> WorkerPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
