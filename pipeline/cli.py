@@ -73,14 +73,14 @@ def cmd_results(args: argparse.Namespace) -> int:
 def cmd_status(args: argparse.Namespace) -> int:
     from pipeline.runner import status
 
-    config = load_config(args.config, args.preset)
+    config = load_config(args.config, args.preset, cached=True)
     for line in status(config, args.out):
         print(line.line())
     return 0
 
 
 def cmd_stages(args: argparse.Namespace) -> int:
-    config = load_config(args.config, args.preset)
+    config = load_config(args.config, args.preset, cached=True)
     for name, spec in config.stages.items():
         deps = ", ".join(f"{role}={up}" for role, up in spec.deps.items()) or "-"
         print(f"{name:<24} fn={spec.fn:<20} deps: {deps:<40} output: {spec.output}")
@@ -136,8 +136,8 @@ def cmd_pull(args: argparse.Namespace) -> int:
 def cmd_gc(args: argparse.Namespace) -> int:
     from pipeline.runner import garbage
 
-    base = load_config(args.config)
-    configs = [load_config(args.config, preset) for preset in base.presets]
+    base = load_config(args.config, cached=True)
+    configs = [load_config(args.config, preset, cached=True) for preset in base.presets]
     found = garbage(configs, args.out)
     for path in found:
         print(("would remove " if args.dry_run else "removing ") + str(path))

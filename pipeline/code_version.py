@@ -29,13 +29,32 @@ RUNNER_MODULES = frozenset(
         "pipeline.cli",
         "pipeline.code_version",
         "pipeline.lineage",
+        "pipeline.config_cache",
+        "pipeline.workers",
     }
 )
 DATA_FILES = "DATA_FILES"  # the module-level name that registers a module's data files
 
 
+PROJECT_ROOT = Path(__file__).resolve().parent.parent  # where the project packages live
+
+
 @cache
 def _module_file(name: str) -> Path | None:
+    """A project module's source file, found on disk as the import system would find it (a
+    module file, or a package's ``__init__.py``), without importing anything: finding
+    ``env.gripper.env`` by ``importlib`` would run ``env/__init__`` (and import gymnasium),
+    which `wtl status` cannot afford."""
+    if name.split(".")[0] not in PROJECT_PACKAGES:  # a stage module of a plugin, say
+        return _found_by_import_system(name)
+    base = PROJECT_ROOT.joinpath(*name.split("."))
+    for path in (base.with_suffix(".py"), base / "__init__.py"):
+        if path.is_file():
+            return path
+    return None
+
+
+def _found_by_import_system(name: str) -> Path | None:
     try:
         spec = importlib.util.find_spec(name)
     except (ImportError, ValueError):
@@ -68,8 +87,15 @@ def data_files(path: Path) -> list[Path]:
     return []
 
 
-def _imports(name: str, path: Path) -> set[str]:
-    tree = _tree(path)
+def _imports(name: str, path: Path) -> frozenset[str]:
+    stat = path.stat()
+    return _imports_of(name, path, stat.st_mtime_ns, stat.st_size)
+
+
+@cache
+def _imports_of(name: str, path: Path, _mtime: int, _size: int) -> frozenset[str]:
+    """The project modules a file imports, read once per file version."""
+    tree = _parse(path, _mtime, _size)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found: set[str] = set()
     for node in ast.walk(tree):
@@ -84,7 +110,7 @@ def _imports(name: str, path: Path) -> set[str]:
             found.add(base)
             # `from pkg import sub` may name a submodule
             found.update(f"{base}.{alias.name}" for alias in node.names)
-    return {m for m in found if m.split(".")[0] in PROJECT_PACKAGES}
+    return frozenset(m for m in found if m.split(".")[0] in PROJECT_PACKAGES)
 
 
 def module_closure(root: str) -> list[tuple[str, Path]]:

@@ -28,6 +28,7 @@ from typing import Any
 
 import yaml
 
+from pipeline import config_cache
 from pipeline.registry import RegisteredStage, registered_stages
 from pipeline.typecheck import FieldError, matches, type_name
 
@@ -67,6 +68,7 @@ class StageSpec:
     deps: dict[str, str]  # input role -> upstream stage name
     params: dict[str, Any]  # resolved: function defaults < stages.yaml < preset
     output: str
+    module: str  # the module defining the stage function: what its code version hashes
     description: str = ""
 
 
@@ -90,16 +92,55 @@ class PipelineConfig:
         return [name for name in self.stages if name in wanted]
 
 
-def load_config(path: str | Path, preset: str = DEFAULT_PRESET) -> PipelineConfig:
+def load_config(
+    path: str | Path, preset: str = DEFAULT_PRESET, cached: bool = False
+) -> PipelineConfig:
+    """The validated pipeline of ``path`` with ``preset`` applied.
+
+    ``cached``: reuse the result of an earlier validation of the same file, preset and code
+    (see ``pipeline.config_cache``) instead of importing every stage module, torch and
+    lerobot to validate again: what lets `wtl status` answer in well under a second. Only
+    commands that read the pipeline (status, stages, gc) ask for it; `wtl run` validates.
+    """
     path = Path(path)
     where = str(path)
     try:
-        raw = yaml.load(path.read_text(), Loader=_UniqueKeyLoader)  # noqa: S506 (a safe loader)
+        text = path.read_text()
     except FileNotFoundError:
         raise ConfigError(
             f"{where}: file not found (looked for {path.absolute()}; run wtl from the project"
             " root or pass -c/--config)"
         ) from None
+    key = config_cache.key(text, preset)
+    if cached and (entry := config_cache.read(key)) is not None:
+        return _from_entry(entry, path)
+    config = _validate(text, path, preset)
+    config_cache.write(key, _to_entry(config))
+    return config
+
+
+def _to_entry(config: PipelineConfig) -> dict[str, Any]:
+    return {
+        "preset": config.preset,
+        "presets": list(config.presets),
+        "default_targets": list(config.default_targets),
+        "stages": [dataclasses.asdict(spec) for spec in config.stages.values()],
+    }
+
+
+def _from_entry(entry: dict[str, Any], path: Path) -> PipelineConfig:
+    """A cached validation. Params went through JSON (a tuple is a list now): their
+    fingerprint, and so every version, is the same; stages are never run from it."""
+    stages = {spec["name"]: StageSpec(**spec) for spec in entry["stages"]}
+    return PipelineConfig(
+        path, entry["preset"], stages, tuple(entry["presets"]), tuple(entry["default_targets"])
+    )
+
+
+def _validate(text: str, path: Path, preset: str) -> PipelineConfig:
+    where = str(path)
+    try:
+        raw = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a safe loader)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         at = f" line {mark.line + 1}, column {mark.column + 1}:" if mark else ""
@@ -203,7 +244,9 @@ def _resolve(declared: dict, overrides: dict, where: str, preset: str) -> dict[s
             raise ConfigError(f"{where}: {location}.{err.key}: {err.message}") from None
         except (TypeError, ValueError) as err:
             raise ConfigError(f"{where}: {location}: {err}") from None
-        out[name] = StageSpec(name, registered.name, deps, resolved, registered.output, description)
+        out[name] = StageSpec(
+            name, registered.name, deps, resolved, registered.output, registered.module, description
+        )
     return out
 
 

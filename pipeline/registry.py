@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import importlib.util
 import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -71,13 +72,21 @@ def registered_stages() -> dict[str, RegisteredStage]:
     return dict(_REGISTRY)
 
 
+def stage_module_names() -> list[str]:
+    """The modules that define stages, found on disk (none is imported)."""
+    names = []
+    for package_name in STAGE_PACKAGES:
+        spec = importlib.util.find_spec(package_name)
+        locations = spec.submodule_search_locations if spec else None
+        names += [m.name for m in pkgutil.iter_modules(locations or [], f"{package_name}.")]
+    return sorted(names)
+
+
 @cache
 def _import_stage_modules() -> None:
     """Once per process: a stage module added while a pipeline runs is not picked up."""
-    for package_name in STAGE_PACKAGES:
-        package = importlib.import_module(package_name)
-        for module in pkgutil.iter_modules(package.__path__, f"{package_name}."):
-            importlib.import_module(module.name)
+    for name in stage_module_names():
+        importlib.import_module(name)
 
 
 def get_stage(name: str) -> RegisteredStage:

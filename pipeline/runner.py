@@ -8,8 +8,10 @@ its inputs and its code version, so the same inputs always give the same version
 from __future__ import annotations
 
 import hashlib
+import importlib
 import json
 import shutil
+import statistics
 import sys
 import time
 from dataclasses import dataclass, field
@@ -99,13 +101,12 @@ def stage_versions(config: PipelineConfig) -> dict[str, dict[str, Any]]:
     """For every stage: its version and what went into it, in dependency order."""
     out: dict[str, dict[str, Any]] = {}
     for name, spec in config.stages.items():
-        registered = get_stage(spec.fn)
         inputs = {role: out[upstream]["version"] for role, upstream in spec.deps.items()}
         facts = {
             "fn": spec.fn,
             "params": spec.params,
             "inputs": inputs,
-            "code_version": code_version(registered.module),
+            "code_version": code_version(spec.module),
         }
         out[name] = {**facts, "version": fingerprint(facts)}
     return out
@@ -185,25 +186,26 @@ def run(
 
     versions = stage_versions(config)
     paths = {name: version_dir(out, name, versions[name]["version"]) for name in names}
-    todo = []
+    todo = [name for name in names if name in forced or not is_complete(paths[name])]
+    make = {
+        name: (config, name, versions[name], paths, out, quiet, name in forced) for name in todo
+    }
+    concurrent = jobs > 1 and len(todo) > 1
     for name in names:
-        if is_complete(paths[name]) and name not in forced:
+        if name not in make:
             log(f"[skip] {name} {versions[name]['version']} up to date")
-        else:
-            todo.append(name)
-    make = [(config, name, versions[name], paths, out, quiet, name in forced) for name in todo]
-    if jobs <= 1 or len(todo) <= 1:
-        if todo:
+        elif not concurrent:  # in dependency order, in this process
             limit_torch_threads(threads)
-        for args in make:
-            _make(*args, log=log)
-    else:
-        _make_concurrently(config, make, jobs, threads)
+            _make(*make[name], log=log)
+    if concurrent:
+        _make_concurrently(config, list(make.values()), jobs, threads, out)
     return paths
 
 
 def _make(config, name, facts, paths, out: Path, quiet: bool, forced: bool, log=_print) -> None:
     """Make one stage's version unless another run has (or is making) it."""
+    # the module that registers the stage: a worker process has imported only the runner
+    importlib.import_module(config.stages[name].module)
     final = paths[name]
     # one run makes a version at a time; a second waits, then uses what the first made
     lock = lock_path(out, name, facts["version"])
@@ -215,12 +217,12 @@ def _make(config, name, facts, paths, out: Path, quiet: bool, forced: bool, log=
         _materialise(config, name, facts, final, paths, out, quiet, log)
 
 
-def _make_concurrently(config, make: list[tuple], jobs: int, threads: int) -> None:
+def _make_concurrently(config, make: list[tuple], jobs: int, threads: int, out: Path) -> None:
     """Every stage of ``make`` in a worker process, up to ``jobs`` at a time, each as soon as
     its upstream stages are made. The first failure stops new starts; the stages running then
     finish, and the failure is raised."""
     waiting = {args[1]: args for args in make}
-    height = _chain_lengths(config, list(waiting))
+    priority = _priorities(config, list(waiting), out)
     running: set[str] = set()
     failure: BaseException | None = None
     with WorkerPool(min(jobs, len(make)), threads) as pool:
@@ -231,7 +233,8 @@ def _make_concurrently(config, make: list[tuple], jobs: int, threads: int) -> No
                     for name in waiting
                     if not set(config.stages[name].deps.values()) & (set(waiting) | running)
                 ),
-                key=lambda name: -height[name],  # stable: ties keep the config's order
+                key=lambda name: priority[name],
+                reverse=True,
             )
             while failure is None and ready and pool.idle:
                 name = ready.pop(0)
@@ -247,15 +250,27 @@ def _make_concurrently(config, make: list[tuple], jobs: int, threads: int) -> No
         raise failure
 
 
-def _chain_lengths(config, names: list[str]) -> dict[str, int]:
-    """Per stage, the longest chain of ``names`` that waits on it (itself included). Starting
-    the longest chains first keeps the critical path busy (after the gripper's demos: pi_I,
-    whose trials and pi_II wait on it, before BC, whose only dependent is the evaluation)."""
-    length: dict[str, int] = {}
+def _priorities(config, names: list[str], out: Path) -> dict[str, tuple[float, int]]:
+    """Which waiting stage to start first: the one heading the longest path of waiting
+    stages, each weighted by how long its last run in ``out`` took (any version; the median
+    of those known where a stage never ran, 1 where none did); then the deeper one (the
+    further along its chain). After the gripper's demos that starts pi_I, whose trials and
+    pi_II wait on it, before BC, whose only dependent is the evaluation."""
+    known = {}
+    for name in names:
+        made = complete_versions(out, name)
+        if made and made[0][1].get("duration_s") is not None:
+            known[name] = float(made[0][1]["duration_s"])
+    typical = statistics.median(known.values()) if known else 1.0
+    deps = {name: set(config.stages[name].deps.values()) for name in names}
+    path: dict[str, float] = {}
     for name in reversed(names):  # dependency order reversed: dependents first
-        below = [length[d] for d in names if name in config.stages[d].deps.values()]
-        length[name] = 1 + max(below, default=0)
-    return length
+        below = [path[d] for d in names if name in deps[d]]
+        path[name] = known.get(name, typical) + max(below, default=0.0)
+    depth: dict[str, int] = {}
+    for name in names:
+        depth[name] = 1 + max((depth[u] for u in deps[name] if u in depth), default=0)
+    return {name: (path[name], depth[name]) for name in names}
 
 
 def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool, log) -> None:

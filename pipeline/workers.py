@@ -4,7 +4,8 @@ The runner uses it to run independent stages side by side. Workers are spawned, 
 a forked child of a process that has touched CUDA or torch's thread pools can hang, and a
 spawned worker pays its imports (torch, lerobot: ~10 s) once, then runs any number of jobs.
 Each worker limits torch to ``threads`` intra-op threads before its first job: on a shared
-machine, two processes of one thread each run ~10x faster than one of two threads.
+machine, two processes of one thread each run ~10x faster than one of two threads (and
+ours run side by side, so one thread each is the default).
 
 A job is a picklable top-level function and its arguments; its exception comes back to the
 parent and is raised there. A worker that dies (killed, out of memory) is an error naming its
@@ -17,6 +18,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
@@ -32,11 +34,12 @@ def usable_cpus() -> int:
 
 
 def limit_torch_threads(threads: int) -> None:
-    """torch's intra-op threads for this process (CPU sums are ordered by it, so two runs
-    are bit-identical only at the same count: it is recorded with every run)."""
-    import torch
-
-    if torch.get_num_threads() != threads:
+    """torch's intra-op threads in this process (CPU sums are ordered by it, so two runs are
+    bit-identical only at the same count: it is recorded with every run). Without importing
+    torch: where it is not imported yet, OpenMP's variable sets the count it starts with."""
+    os.environ["OMP_NUM_THREADS"] = str(threads)
+    torch = sys.modules.get("torch")
+    if torch is not None and torch.get_num_threads() != threads:
         torch.set_num_threads(threads)
 
 
@@ -85,7 +88,9 @@ class WorkerPool:
         self._workers: list[_Worker] = []
         for _ in range(size):
             parent, child = context.Pipe()
-            process = context.Process(target=_serve, args=(child, threads), daemon=True)
+            # not a daemon: a stage may start processes of its own (BC + SAC's agents); an
+            # orphaned worker ends at its pipe's EOF
+            process = context.Process(target=_serve, args=(child, threads))
             process.start()
             child.close()
             self._workers.append(_Worker(process, parent))

@@ -228,9 +228,7 @@ def test_two_runs_of_a_training_stage_make_identical_files(tmp_path):
     """Weights, logs and summary byte for byte; the run's wall-clock rates in wtl_run.json."""
     config = load_config(Path(__file__).resolve().parents[1] / "stages.yaml", "smoke")
     first, second = (
-        run(config, tmp_path / name, ["reacher_bc"], quiet=True, log=lambda *_: None)[
-            "reacher_bc"
-        ]
+        run(config, tmp_path / name, ["reacher_bc"], quiet=True, log=lambda *_: None)["reacher_bc"]
         for name in ("one", "two")
     )
     assert content_manifest(first) == content_manifest(second)

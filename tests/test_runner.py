@@ -1,5 +1,6 @@
 """Runner semantics: skip, re-run on change, downstream invalidation, atomicity, bad config."""
 
+import json
 import os
 import signal
 import subprocess
@@ -356,3 +357,166 @@ def test_stage_modules_know_no_robot():
         name = f"pipeline.stages.{path.stem}"
         direct = {m for m in _imports(name, path) if m == "env" or m.startswith("env.")}
         assert not direct, (path.name, direct)
+
+
+SIDE_BY_SIDE = """
+stages:
+  left:
+    fn: toy_source
+    params: {n: 3, sleep_s: 3}
+  right:
+    fn: toy_source
+    params: {n: 4, sleep_s: 3}
+  both:
+    fn: toy_sum
+    deps: {source: left, extra: right}
+"""
+
+
+def _content(out: Path) -> dict[str, bytes]:
+    """Every file a run made but its run record (times, threads)."""
+    return {
+        str(f.relative_to(out)): f.read_bytes()
+        for f in sorted(out.rglob("*"))
+        if f.is_file() and f.name != "wtl_run.json" and not f.name.startswith(".lock")
+    }
+
+
+def _interval(output: Path) -> tuple[float, float]:
+    from datetime import datetime
+
+    record = json.loads((output / "wtl_run.json").read_text())
+    end = datetime.fromisoformat(record["created_at"]).timestamp()
+    return end - record["duration_s"], end
+
+
+def test_independent_stages_run_side_by_side_and_make_the_same_files(tmp_path):
+    config = load_config(write(tmp_path, SIDE_BY_SIDE))
+    quiet = {"quiet": True, "log": lambda *_: None}
+    one = run(config, tmp_path / "one", jobs=1, **quiet)
+    two = run(config, tmp_path / "two", jobs=2, **quiet)
+    assert _content(tmp_path / "one") == _content(tmp_path / "two")
+    (l_start, l_end), (r_start, r_end) = _interval(two["left"]), _interval(two["right"])
+    assert max(l_start, r_start) < min(l_end, r_end)  # the two sleeps overlapped
+    (l_start, l_end), (r_start, r_end) = _interval(one["left"]), _interval(one["right"])
+    assert max(l_start, r_start) >= min(l_end, r_end)  # one after the other
+    assert (two["both"] / "values.txt").read_text() == "9.0"  # 0+1+2 and 0+1+2+3
+
+
+def test_a_stage_in_a_worker_may_start_processes_of_its_own(tmp_path):
+    text = SIDE_BY_SIDE.replace("{n: 3, sleep_s: 3}", "{n: 3, pool: true}")
+    paths = run(load_config(write(tmp_path, text)), tmp_path / "out", jobs=2, quiet=True)
+    assert (paths["both"] / "values.txt").read_text() == "9.0"
+
+
+def test_a_stage_failing_in_a_worker_is_raised_and_nothing_downstream_runs(tmp_path):
+    from pipeline.lineage import is_complete
+
+    text = SIDE_BY_SIDE.replace("{n: 3, sleep_s: 3}", "{n: 3, fail: true}")
+    config, out = load_config(write(tmp_path, text)), tmp_path / "out"
+    with pytest.raises(RuntimeError, match="toy_source was told to fail"):
+        run(config, out, jobs=2, quiet=True, log=lambda *_: None)
+    versions = stage_versions(config)
+    assert (out / "right" / versions["right"]["version"]).is_dir()  # it was running: it ends
+    assert not is_complete(out / "left" / versions["left"]["version"])
+    assert not list((out / "left").glob(".tmp-*"))  # the failing stage cleaned up
+    assert not (out / "both").exists()
+
+
+def test_a_killed_worker_is_an_error_naming_its_stage(tmp_path):
+    from pipeline.lineage import abandoned_temp_dirs, is_complete
+    from pipeline.workers import WorkerDied
+
+    text = SIDE_BY_SIDE.replace("{n: 3, sleep_s: 3}", "{n: 3, killed: true}")
+    config, out = load_config(write(tmp_path, text)), tmp_path / "out"
+    with pytest.raises(WorkerDied, match=r"running left died \(exit code -9\)"):
+        run(config, out, jobs=2, quiet=True, log=lambda *_: None)
+    left = out / "left" / stage_versions(config)["left"]["version"]
+    assert not is_complete(left) and not (out / "both").exists()
+    # what the dead worker was writing is swept by the next run (its lock died with it)
+    assert [p.parent.name for p in abandoned_temp_dirs(out)] == ["left"]
+
+
+def test_jobs_and_threads_must_be_positive(tmp_path, capsys):
+    path = write(tmp_path)
+    for flag in ("--jobs", "--threads"):
+        with pytest.raises(SystemExit) as exit_info:
+            main(["run", "-c", str(path), "--out", str(tmp_path / "out"), flag, "0"])
+        assert exit_info.value.code == 2
+        assert "expected an integer >= 1, got 0" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_status_from_the_cache_imports_nothing_heavy_and_says_the_same(tmp_path, user_env):
+    """`wtl status` after any validation of the same file and code: no torch, no lerobot, no
+    stage module imported, and the same versions as a full validation."""
+    from conftest import ROOT
+
+    cache, out = tmp_path / "cache", tmp_path / "out"
+    env = {**user_env, "WTL_CACHE_DIR": str(cache)}
+    probe = (
+        "import sys; from pipeline.cli import main; main(sys.argv[1:]); "
+        "heavy = sorted(m for m in ('torch', 'lerobot', 'pipeline.stages.train_policy') "
+        "if m in sys.modules); print('heavy:', heavy)"
+    )
+    args = ["status", "-c", str(ROOT / "stages.yaml"), "--preset", "smoke", "--out", str(out)]
+
+    def status_lines() -> list[str]:
+        done = subprocess.run(
+            [sys.executable, "-c", probe, *args], env=env, capture_output=True, text=True
+        )
+        assert done.returncode == 0, done.stderr
+        return done.stdout.splitlines()
+
+    first = status_lines()  # validates (imports everything), fills the cache
+    assert list(cache.glob("config-*.json"))
+    second = status_lines()
+    assert second[-1] == "heavy: []"
+    assert first[:-1] == second[:-1]
+    fresh = load_config(ROOT / "stages.yaml", "smoke")
+    assert [line.line() for line in status(fresh, out)] == second[:-1]
+
+
+def test_the_config_cache_follows_the_file(tmp_path, monkeypatch):
+    monkeypatch.setenv("WTL_CACHE_DIR", str(tmp_path / "cache"))
+    path = write(tmp_path)
+    assert load_config(path, cached=True).stages["source"].params["n"] == 3
+    assert load_config(path, "small", cached=True).stages["source"].params["n"] == 2
+    path.write_text(path.read_text().replace("params: {n: 3}", "params: {n: 7}"))
+    assert load_config(path, cached=True).stages["source"].params["n"] == 7
+    path.write_text(path.read_text().replace("params: {n: 7}", "params: {n: 'seven'}"))
+    with pytest.raises(ConfigError, match=r"stages\.source\.params\.n"):
+        load_config(path, cached=True)  # an invalid file is never a cache hit
+
+
+CHAINS = """
+stages:
+  short:
+    fn: toy_source
+  long_a:
+    fn: toy_source
+  long_b:
+    fn: toy_double
+    deps: {source: long_a}
+  long_c:
+    fn: toy_double
+    deps: {source: long_b}
+"""
+
+
+def test_the_longest_path_of_waiting_stages_starts_first(tmp_path):
+    from pipeline.runner import _priorities
+
+    config, out = load_config(write(tmp_path, CHAINS)), tmp_path / "out"
+    names = list(config.stages)
+    first = max(names, key=lambda n: _priorities(config, names, out)[n])
+    assert first == "long_a"  # nothing ran yet: the longest chain (3 stages) first
+    # with history, each stage weighs what its last run took: a slow `short` goes first
+    run(config, out, quiet=True, log=lambda *_: None)
+    versions = stage_versions(config)
+    for name, took in {"short": 3600, "long_a": 60, "long_b": 60, "long_c": 60}.items():
+        record = out / name / versions[name]["version"] / "wtl_run.json"
+        record.write_text(json.dumps({**json.loads(record.read_text()), "duration_s": took}))
+    priority = _priorities(config, names, out)
+    # a path weighs what waits below it: 3600 > 180 > 120 > 60
+    assert sorted(names, key=priority.get, reverse=True) == ["short", "long_a", "long_b", "long_c"]

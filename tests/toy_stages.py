@@ -1,7 +1,11 @@
 """Tiny stages for runner tests: they write text files, no robots involved."""
 
+import os
+import signal
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from multiprocessing import get_context
 from pathlib import Path
 
 from pipeline.registry import stage
@@ -15,17 +19,28 @@ class SourceParams:
     seed: int = 0
     fail: bool = False
     sleep_s: float = 0.0
+    killed: bool = False  # the process dies as if the OOM killer took it
+    pool: bool = False  # computes its values in a process of its own (as BC + SAC's agents)
+
+
+def _values(n: int, scale: float) -> str:
+    return "\n".join(str(i * scale) for i in range(n))
 
 
 @stage("toy_source", params=SourceParams, output="checkpoint")
 def toy_source(params: SourceParams, ctx) -> None:
-    (ctx.output / "values.txt").write_text(
-        "\n".join(str(i * params.scale) for i in range(params.n))
-    )
+    if params.pool:
+        with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
+            values = pool.submit(_values, params.n, params.scale).result()
+    else:
+        values = _values(params.n, params.scale)
+    (ctx.output / "values.txt").write_text(values)
     (ctx.output / "partial.txt").write_text("half written")
     time.sleep(params.sleep_s)
     if params.fail:
         raise RuntimeError("toy_source was told to fail")
+    if params.killed:
+        os.kill(os.getpid(), signal.SIGKILL)
 
 
 @dataclass
