@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from pipeline.config import DEFAULT_PRESET, ConfigError, load_config
+from pipeline.runner import StageCodeChanged
 from pipeline.viz_command import add_arguments as viz_arguments
 from pipeline.workers import usable_cpus
 
@@ -259,7 +260,7 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # `wtl results --json | head`: the reader has what it wanted
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except (ConfigError, FileNotFoundError) as err:
+    except (ConfigError, FileNotFoundError, StageCodeChanged) as err:
         print(f"wtl: error: {err}", file=sys.stderr)
         return 2
     except OSError as err:  # --out a file or read-only, a full disk: what and where

@@ -36,7 +36,8 @@ from pipeline.lineage import (
 )
 from pipeline.locks import locked
 from pipeline.registry import get_stage
-from pipeline.workers import WorkerPool, limit_torch_threads
+from pipeline.workers import WorkerPool, in_worker, limit_torch_threads
+from pipeline.workers import slot as worker_slot
 
 
 def _torch_threads() -> dict[str, int]:
@@ -44,6 +45,10 @@ def _torch_threads() -> dict[str, int]:
     two trainings are bit-identical only at the same count."""
     torch = sys.modules.get("torch")
     return {"torch_threads": torch.get_num_threads()} if torch is not None else {}
+
+
+class StageCodeChanged(RuntimeError):
+    """A stage's source changed between a run's start and the stage's turn."""
 
 
 @dataclass
@@ -67,6 +72,7 @@ class StageContext:
             desc=f"{self.stage}" + (f" {desc}" if desc else ""),
             unit=unit,
             disable=self.quiet,
+            position=worker_slot(),  # side-by-side stages keep a terminal line each
             leave=True,
             dynamic_ncols=True,
             file=sys.stderr,
@@ -205,7 +211,15 @@ def run(
 def _make(config, name, facts, paths, out: Path, quiet: bool, forced: bool, log=_print) -> None:
     """Make one stage's version unless another run has (or is making) it."""
     # the module that registers the stage: a worker process has imported only the runner
-    importlib.import_module(config.stages[name].module)
+    module = config.stages[name].module
+    importlib.import_module(module)
+    if in_worker() and code_version(module) != facts["code_version"]:
+        # a worker imports stage code when its job comes: from an edit made since the run
+        # began, which the version (computed at the start) would not say
+        raise StageCodeChanged(
+            f"{name}: its code changed on disk after this run computed its version "
+            f"({facts['code_version']} -> {code_version(module)}); run again"
+        )
     final = paths[name]
     # one run makes a version at a time; a second waits, then uses what the first made
     lock = lock_path(out, name, facts["version"])
@@ -225,7 +239,7 @@ def _make_concurrently(config, make: list[tuple], jobs: int, threads: int, out: 
     priority = _priorities(config, list(waiting), out)
     running: set[str] = set()
     failure: BaseException | None = None
-    with WorkerPool(min(jobs, len(make)), threads) as pool:
+    with WorkerPool(min(jobs, len(make)), threads, preload=(__name__,)) as pool:
         while waiting or running:
             ready = sorted(
                 (

@@ -7,6 +7,10 @@ Each worker limits torch to ``threads`` intra-op threads before its first job: o
 machine, two processes of one thread each run ~10x faster than one of two threads (and
 ours run side by side, so one thread each is the default).
 
+Workers import from the source tree when they need a module, so a job that imports code
+edited since the parent started would run that edit: ``preload`` imports the caller's own
+modules as the pool starts, and the runner checks a stage's code version in the worker.
+
 A job is a picklable top-level function and its arguments; its exception comes back to the
 parent and is raised there. A worker that dies (killed, out of memory) is an error naming its
 job. Closing the pool (or leaving its ``with`` block by an exception) stops the workers with
@@ -15,6 +19,7 @@ SIGTERM, which they turn into ``SystemExit`` so that a stage's ``finally`` claus
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing
 import os
 import signal
@@ -58,10 +63,27 @@ def _terminated(signum, _frame) -> None:
     raise SystemExit(128 + signum)
 
 
-def _serve(conn: Connection, threads: int) -> None:
+_slot: int | None = None  # this process's place in its pool (None outside a pool)
+
+
+def slot() -> int:
+    """Which worker of its pool this process is (0 outside a pool): where its progress bar
+    goes on a terminal that shows several."""
+    return _slot or 0
+
+
+def in_worker() -> bool:
+    return _slot is not None
+
+
+def _serve(conn: Connection, threads: int, index: int, preload: tuple[str, ...]) -> None:
+    global _slot
+    _slot = index
     signal.signal(signal.SIGTERM, _terminated)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the parent stops us with TERM
     limit_torch_threads(threads)
+    for module in preload:  # now, as the parent starts, not when the first job comes
+        importlib.import_module(module)
     while True:
         try:
             message = conn.recv()
@@ -83,14 +105,14 @@ def _serve(conn: Connection, threads: int) -> None:
 class WorkerPool:
     """``size`` spawned workers; ``submit`` a job to an idle one, ``wait`` for results."""
 
-    def __init__(self, size: int, threads: int = 1) -> None:
+    def __init__(self, size: int, threads: int = 1, preload: tuple[str, ...] = ()) -> None:
         context = multiprocessing.get_context("spawn")
         self._workers: list[_Worker] = []
-        for _ in range(size):
+        for index in range(size):
             parent, child = context.Pipe()
             # not a daemon: a stage may start processes of its own (BC + SAC's agents); an
             # orphaned worker ends at its pipe's EOF
-            process = context.Process(target=_serve, args=(child, threads))
+            process = context.Process(target=_serve, args=(child, threads, index, preload))
             process.start()
             child.close()
             self._workers.append(_Worker(process, parent))

@@ -520,3 +520,49 @@ def test_the_longest_path_of_waiting_stages_starts_first(tmp_path):
     priority = _priorities(config, names, out)
     # a path weighs what waits below it: 3600 > 180 > 120 > 60
     assert sorted(names, key=priority.get, reverse=True) == ["short", "long_a", "long_b", "long_c"]
+
+
+def test_stage_code_edited_during_a_run_is_refused_in_a_worker(tmp_path):
+    """A worker imports a stage's module when the stage's turn comes: an edit made after the
+    run computed the versions is refused, not run under the old version."""
+    module = tmp_path / "toy_edited_stage.py"
+    module.write_text(
+        textwrap.dedent("""
+        from dataclasses import dataclass
+        from pipeline.registry import stage
+
+        @dataclass
+        class P:
+            n: int = 1
+
+        @stage("toy_edited_stage", params=P, output="checkpoint", inputs=("source",))
+        def toy_edited_stage(params, ctx):
+            (ctx.output / "v.txt").write_text("one")
+        """)
+    )
+    path = write(
+        tmp_path,
+        "stages:\n  slow:\n    fn: toy_source\n    params: {sleep_s: 4}\n"
+        "  edited:\n    fn: toy_edited_stage\n    deps: {source: slow}\n",
+    )
+    script = (
+        f"import sys; sys.path[:0] = [{str(Path(__file__).parent)!r}, {str(tmp_path)!r}]\n"
+        "import toy_stages, toy_edited_stage\n"
+        "from pipeline.cli import main; sys.exit(main(sys.argv[1:]))\n"
+    )
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", script, "run", "-j", "2", "-c", str(path), "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    for line in proc.stdout:
+        if line.startswith("[run]  slow"):
+            module.write_text(module.read_text().replace('"one"', '"two"'))
+            break
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 2, (stdout, stderr)
+    assert "edited: its code changed on disk after this run computed its version" in stderr
+    assert not (out / "edited").exists() or not list((out / "edited").glob("[0-9a-f]*"))
