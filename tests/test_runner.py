@@ -149,10 +149,11 @@ def test_force_reruns(tmp_path):
     assert quiet_run(config, out, ["double"], force=True) == ["[run] source", "[run] double"]
 
 
-def test_code_change_makes_stage_stale(tmp_path, monkeypatch):
-    module = tmp_path / "toy_code_stage.py"
+def stage_module(folder: Path, name: str, inputs: tuple[str, ...] = ()) -> Path:
+    """A module defining the stage ``name`` (it writes "one" to v.txt), to edit in a test."""
+    module = folder / f"{name}.py"
     module.write_text(
-        textwrap.dedent("""
+        textwrap.dedent(f"""
         from dataclasses import dataclass
         from pipeline.registry import stage
 
@@ -160,11 +161,16 @@ def test_code_change_makes_stage_stale(tmp_path, monkeypatch):
         class P:
             n: int = 1
 
-        @stage("toy_code_stage", params=P, output="checkpoint")
-        def toy_code_stage(params, ctx):
+        @stage({name!r}, params=P, output="checkpoint", inputs={inputs!r})
+        def {name}(params, ctx):
             (ctx.output / "v.txt").write_text("one")
         """)
     )
+    return module
+
+
+def test_code_change_makes_stage_stale(tmp_path, monkeypatch):
+    module = stage_module(tmp_path, "toy_code_stage")
     monkeypatch.syspath_prepend(str(tmp_path))
     import toy_code_stage  # noqa: F401
 
@@ -525,21 +531,7 @@ def test_the_longest_path_of_waiting_stages_starts_first(tmp_path):
 def test_stage_code_edited_during_a_run_is_refused_in_a_worker(tmp_path):
     """A worker imports a stage's module when the stage's turn comes: an edit made after the
     run computed the versions is refused, not run under the old version."""
-    module = tmp_path / "toy_edited_stage.py"
-    module.write_text(
-        textwrap.dedent("""
-        from dataclasses import dataclass
-        from pipeline.registry import stage
-
-        @dataclass
-        class P:
-            n: int = 1
-
-        @stage("toy_edited_stage", params=P, output="checkpoint", inputs=("source",))
-        def toy_edited_stage(params, ctx):
-            (ctx.output / "v.txt").write_text("one")
-        """)
-    )
+    module = stage_module(tmp_path, "toy_edited_stage", inputs=("source",))
     path = write(
         tmp_path,
         "stages:\n  slow:\n    fn: toy_source\n    params: {sleep_s: 4}\n"
