@@ -23,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -44,20 +45,25 @@ def _train_rate(threads: int, policy: str = "wtl") -> float:
     return float(re.search(rf"^{policy}\s+([\d.]+)", out, re.M).group(1))
 
 
+@contextmanager
+def neighbour(busy: bool):
+    """With ``busy``, a CPU-bound process on one core, as another user's job would be."""
+    process = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if busy else None
+    try:
+        yield
+    finally:
+        if process is not None:
+            process.kill()
+            process.wait()
+
+
 def part_threads() -> None:
     print("## threads: reacher pi_II gradient steps/s (batch 100 tasks)")
     rows = {}
     for company in (False, True):
-        busy = None
-        if company:  # a CPU-bound neighbour on one core, as another user's job would be
-            busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
-        try:
+        with neighbour(company):
             for threads in (1, 2):
                 rows[(company, threads)] = _train_rate(threads)
-        finally:
-            if busy is not None:
-                busy.kill()
-                busy.wait()
     for company in (False, True):
         one, two = rows[(company, 1)], rows[(company, 2)]
         where = "beside a busy process" if company else "alone"
@@ -139,20 +145,13 @@ def part_jobs() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         config = _perf_config(Path(tmp))
         for company in (False, True):
-            busy = None
-            if company:
-                busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
-            try:
+            with neighbour(company):
                 for label, (jobs, threads) in settings.items():
                     out = f"{tmp}/{jobs}-{threads}-{company}"
                     took[(label, company)] = _wtl(
                         *("run", "reacher_eval", "-c", str(config), "--preset", "perf"),
                         *("--quiet", "--out", out, "-j", jobs, "--threads", threads),
                     )
-            finally:
-                if busy is not None:
-                    busy.kill()
-                    busy.wait()
     print("## jobs: reduced reacher pipeline (1,000 tasks, 400 steps), wtl run reacher_eval")
     for label in settings:
         alone, shared = took[(label, False)], took[(label, True)]

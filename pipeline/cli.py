@@ -6,14 +6,13 @@ import argparse
 import json
 import os
 import shutil
-import signal
 import sys
 from pathlib import Path
 
 from pipeline.config import DEFAULT_PRESET, ConfigError, load_config
 from pipeline.runner import StageCodeChanged
 from pipeline.viz_command import add_arguments as viz_arguments
-from pipeline.workers import usable_cpus
+from pipeline.workers import unwind_on_sigterm, usable_cpus
 
 DEFAULT_CONFIG = "stages.yaml"
 DEFAULT_OUT = "outputs"
@@ -249,9 +248,7 @@ def main(argv: list[str] | None = None) -> int:
         # loading a local dataset never asks the hub (the user's own setting wins)
         os.environ.setdefault("HF_HUB_OFFLINE", "1")
     os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")
-    # a TERM (a timeout, a kill) unwinds like Ctrl-C: every `finally` runs, so temp dirs,
-    # temporary clones and servers go with the process
-    signal.signal(signal.SIGTERM, _terminated)
+    unwind_on_sigterm()
     if argv and argv[0] == "eval":  # draccus flags (--policy.path=...), as lerobot-eval takes
         return _run_eval(argv[1:])
     args = build_parser().parse_args(argv)
@@ -267,10 +264,6 @@ def main(argv: list[str] | None = None) -> int:
         where = f" ({err.filename})" if err.filename else ""
         print(f"wtl: error: {err.strerror or err}{where}", file=sys.stderr)
         return 2
-
-
-def _terminated(signum, _frame) -> None:
-    raise SystemExit(128 + signum)
 
 
 def _run_eval(argv: list[str]) -> int:

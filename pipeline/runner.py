@@ -197,11 +197,12 @@ def run(
         name: (config, name, versions[name], paths, out, quiet, name in forced) for name in todo
     }
     concurrent = jobs > 1 and len(todo) > 1
+    if todo and not concurrent:
+        limit_torch_threads(threads)
     for name in names:
         if name not in make:
             log(f"[skip] {name} {versions[name]['version']} up to date")
         elif not concurrent:  # in dependency order, in this process
-            limit_torch_threads(threads)
             _make(*make[name], log=log)
     if concurrent:
         _make_concurrently(config, list(make.values()), jobs, threads, out)
@@ -213,12 +214,12 @@ def _make(config, name, facts, paths, out: Path, quiet: bool, forced: bool, log=
     # the module that registers the stage: a worker process has imported only the runner
     module = config.stages[name].module
     importlib.import_module(module)
-    if in_worker() and code_version(module) != facts["code_version"]:
-        # a worker imports stage code when its job comes: from an edit made since the run
-        # began, which the version (computed at the start) would not say
+    # a worker imports stage code when its job comes: from an edit made since the run
+    # began, which the version (computed at the start) would not say
+    if in_worker() and (now := code_version(module)) != facts["code_version"]:
         raise StageCodeChanged(
             f"{name}: its code changed on disk after this run computed its version "
-            f"({facts['code_version']} -> {code_version(module)}); run again"
+            f"({facts['code_version']} -> {now}); run again"
         )
     final = paths[name]
     # one run makes a version at a time; a second waits, then uses what the first made

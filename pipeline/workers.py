@@ -63,6 +63,12 @@ def _terminated(signum, _frame) -> None:
     raise SystemExit(128 + signum)
 
 
+def unwind_on_sigterm() -> None:
+    """A TERM (a timeout, a kill, the pool closing) unwinds like Ctrl-C: every ``finally``
+    runs, so temp dirs, temporary clones and servers go with the process."""
+    signal.signal(signal.SIGTERM, _terminated)
+
+
 _slot: int | None = None  # this process's place in its pool (None outside a pool)
 
 
@@ -79,7 +85,7 @@ def in_worker() -> bool:
 def _serve(conn: Connection, threads: int, index: int, preload: tuple[str, ...]) -> None:
     global _slot
     _slot = index
-    signal.signal(signal.SIGTERM, _terminated)
+    unwind_on_sigterm()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the parent stops us with TERM
     limit_torch_threads(threads)
     for module in preload:  # now, as the parent starts, not when the first job comes
