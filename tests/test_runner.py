@@ -396,14 +396,16 @@ def _interval(output: Path) -> tuple[float, float]:
     return end - record["duration_s"], end
 
 
-def test_independent_stages_run_side_by_side_and_make_the_same_files(tmp_path):
+def test_independent_stages_run_side_by_side_and_make_the_same_files(tmp_path, monkeypatch):
     config = load_config(write(tmp_path, SIDE_BY_SIDE))
     quiet = {"quiet": True, "log": lambda *_: None}
     one = run(config, tmp_path / "one", jobs=1, **quiet)
+    (tmp_path / "meet").mkdir()
+    # each source waits until both have started: the run ends only if they ran side by side
+    monkeypatch.setenv("WTL_TOY_MEET", f"{tmp_path / 'meet'}:2")
     two = run(config, tmp_path / "two", jobs=2, **quiet)
+    assert len(list((tmp_path / "meet").iterdir())) == 2
     assert _content(tmp_path / "one") == _content(tmp_path / "two")
-    (l_start, l_end), (r_start, r_end) = _interval(two["left"]), _interval(two["right"])
-    assert max(l_start, r_start) < min(l_end, r_end)  # the two sleeps overlapped
     (l_start, l_end), (r_start, r_end) = _interval(one["left"]), _interval(one["right"])
     assert max(l_start, r_start) >= min(l_end, r_end)  # one after the other
     assert (two["both"] / "values.txt").read_text() == "9.0"  # 0+1+2 and 0+1+2+3

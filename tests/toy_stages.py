@@ -23,12 +23,28 @@ class SourceParams:
     pool: bool = False  # computes its values in a process of its own (as BC + SAC's agents)
 
 
+def _meet_the_others() -> None:
+    """With WTL_TOY_MEET=DIR:COUNT set, wait until COUNT toy sources have started: proof that
+    they run at the same time, whatever the workers' start-up took (it sits outside the
+    params, so the stage versions and outputs are those of a run without it)."""
+    if not (meet := os.environ.get("WTL_TOY_MEET")):
+        return
+    folder, count = meet.rsplit(":", 1)
+    Path(folder, f"started-{os.getpid()}").touch()
+    deadline = time.monotonic() + 60
+    while len(list(Path(folder).iterdir())) < int(count):
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"toy_source: the other sources never started ({meet})")
+        time.sleep(0.05)
+
+
 def _values(n: int, scale: float) -> str:
     return "\n".join(str(i * scale) for i in range(n))
 
 
 @stage("toy_source", params=SourceParams, output="checkpoint")
 def toy_source(params: SourceParams, ctx) -> None:
+    _meet_the_others()
     if params.pool:
         with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
             values = pool.submit(_values, params.n, params.scale).result()
