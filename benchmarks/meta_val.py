@@ -37,6 +37,7 @@ from pipeline.config import load_config
 from pipeline.methods import method
 from pipeline.results import RESULTS_FILE, SECTIONS
 from pipeline.runner import run
+from pipeline.workers import usable_cpus
 
 
 @dataclass
@@ -46,13 +47,25 @@ class Variant:
     methods: tuple[str, ...] | None = None  # rollouts inputs to bind (None: all declared)
 
 
+def _split_top_level(text: str) -> list[str]:
+    """Split at the commas outside brackets, so a YAML list stays one value
+    (``a.hidden_dims=[100, 100],b.lr=0.01``)."""
+    parts, depth, start = [], 0, 0
+    for i, char in enumerate(text):
+        depth += {"[": 1, "{": 1, "]": -1, "}": -1}.get(char, 0)
+        if char == "," and depth == 0:
+            parts.append(text[start:i])
+            start = i + 1
+    return [*parts, text[start:]]
+
+
 def parse_variant(text: str) -> Variant:
     """``name[@method+method]:stage.key=value,stage.a.b=value`` -> Variant(name, {stage:
     {key: value, ...}}, methods): ``@`` names the only methods to evaluate."""
     head, _, assignments = text.partition(":")
     name, _, methods = head.partition("@")
     overrides: dict[str, dict] = {}
-    for assignment in filter(None, assignments.split(",")):
+    for assignment in filter(None, _split_top_level(assignments)):
         path, sep, value = assignment.partition("=")
         stage, *keys = path.split(".")
         if not sep or not keys:
@@ -162,14 +175,16 @@ def run_variants(
     config: str = "stages.yaml",
     preset: str = "default",
     out: str = "outputs",
+    jobs: int = 1,
 ) -> dict[str, dict]:
-    """Run every variant's meta_val scoring; returns {variant: its results file}."""
+    """Run every variant's meta_val scoring (``jobs`` stages side by side, one torch thread
+    each, as ``wtl run``); returns {variant: its results file}."""
     spec, scores = variant_spec(yaml.safe_load(Path(config).read_text()), target, variants)
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=".", delete=False) as f:
         yaml.safe_dump(spec, f, sort_keys=False)
         path = Path(f.name)
     try:
-        paths = run(load_config(path, preset), Path(out), targets=scores)
+        paths = run(load_config(path, preset), Path(out), targets=scores, jobs=jobs)
     finally:
         path.unlink()
     return {
@@ -211,6 +226,7 @@ def main() -> None:
     parser.add_argument("--lrs", type=float, nargs="+", default=[1e-3, 3.16e-3, 1e-2])
     parser.add_argument("--preset", default="default")
     parser.add_argument("--out", default="outputs")
+    parser.add_argument("-j", "--jobs", type=int, default=usable_cpus(), help="stages at once")
     parser.add_argument("--json", type=Path, help="also write the table here")
     parser.add_argument("-c", "--config", default="stages.yaml")
     args = parser.parse_args()
@@ -219,7 +235,8 @@ def main() -> None:
     variants += sweep_variants(spec, args.sweep, args.components, args.lrs)
     if not variants:
         raise SystemExit("give variants or --sweep STAGE ...")
-    rows = table(run_variants(variants, args.target, args.config, args.preset, args.out))
+    results = run_variants(variants, args.target, args.config, args.preset, args.out, args.jobs)
+    rows = table(results)
     print_table(rows, args.preset)
     if args.json:
         args.json.write_text(json.dumps({"preset": args.preset, "meta_val": rows}, indent=1))

@@ -25,6 +25,10 @@ def test_parse_variant_reads_nested_keys_and_yaml_values():
         "gripper_wtl": {"policy_config": {"trial_conv_demo": "steps"}},
     }
     assert parse_variant("base") == Variant("base", {})
+    lists = parse_variant("w:gripper_mil.policy_config.hidden_dims=[100,100],gripper_mil.lr=0.01")
+    assert lists.overrides == {
+        "gripper_mil": {"policy_config": {"hidden_dims": [100, 100]}, "lr": 0.01}
+    }
     assert parse_variant("p@wtl_trial+mil:gripper_mil.lr=0.01").methods == ("wtl_trial", "mil")
     with pytest.raises(SystemExit, match="stage.key=value"):
         parse_variant("bad:gripper_trials=1")
