@@ -310,7 +310,7 @@ presets:
     gripper_rollouts: {batch_envs: 40, deps: {mil_maml: null}}
   # The default pipeline with other seeds for every stream: other tasks and demonstrations,
   # other training seeds, other trials, other meta-test layouts and bootstrap resamples.
-  # The reacher's ranking holds under it (docs/reacher.md); the gripper's is not yet run.
+  # The ranking holds under it on both suites (docs/reacher.md, docs/gripper_results.md).
   reseed:
     reacher_demos: {seed: 1}
     reacher_bc: &reseed_reacher {seeds: [2, 3]}

@@ -90,6 +90,8 @@ def _import_stage_modules() -> None:
 
 
 def get_stage(name: str) -> RegisteredStage:
+    if name in _REGISTRY:  # its module is imported: the others need not be (a worker's)
+        return _REGISTRY[name]
     stages = registered_stages()
     if name not in stages:
         raise KeyError(name)

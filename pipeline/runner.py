@@ -61,6 +61,9 @@ class StageContext:
     inputs: dict[str, Path]  # input role -> finished upstream output
     lineage: dict[str, Any]
     quiet: bool = False
+    # how many processes the stage may split its independent work into (its training seeds,
+    # its trial policy's seeds): the run's -j, so one run uses at most -j cores per stage
+    processes: int = 1
     # what the run measured of itself (wall-clock rates, times): kept in wtl_run.json beside
     # the lineage, not in the output, so two runs of one version make identical content
     timings: dict[str, Any] = field(default_factory=dict)
@@ -194,7 +197,8 @@ def run(
     paths = {name: version_dir(out, name, versions[name]["version"]) for name in names}
     todo = [name for name in names if name in forced or not is_complete(paths[name])]
     make = {
-        name: (config, name, versions[name], paths, out, quiet, name in forced) for name in todo
+        name: (config, name, versions[name], paths, out, quiet, name in forced, jobs)
+        for name in todo
     }
     concurrent = jobs > 1 and len(todo) > 1
     if todo and not concurrent:
@@ -209,7 +213,9 @@ def run(
     return paths
 
 
-def _make(config, name, facts, paths, out: Path, quiet: bool, forced: bool, log=_print) -> None:
+def _make(
+    config, name, facts, paths, out: Path, quiet: bool, forced: bool, processes: int, log=_print
+) -> None:
     """Make one stage's version unless another run has (or is making) it."""
     # the module that registers the stage: a worker process has imported only the runner
     module = config.stages[name].module
@@ -229,7 +235,7 @@ def _make(config, name, facts, paths, out: Path, quiet: bool, forced: bool, log=
             log(f"[skip] {name} {facts['version']} made by another run")
             return
         log(f"[run]  {name} {facts['version']}")
-        _materialise(config, name, facts, final, paths, out, quiet, log)
+        _materialise(config, name, facts, final, paths, out, quiet, processes, log)
 
 
 def _make_concurrently(config, make: list[tuple], jobs: int, threads: int, out: Path) -> None:
@@ -288,7 +294,9 @@ def _priorities(config, names: list[str], out: Path) -> dict[str, tuple[float, i
     return {name: (path[name], depth[name]) for name in names}
 
 
-def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool, log) -> None:
+def _materialise(
+    config, name, facts, final: Path, paths, out: Path, quiet: bool, processes: int, log
+) -> None:
     spec = config.stages[name]
     registered = get_stage(spec.fn)
     tmp = temp_dir(out, name, facts["version"])
@@ -309,7 +317,7 @@ def _materialise(config, name, facts, final: Path, paths, out: Path, quiet: bool
         "preset": config.preset,
         "output": spec.output,
     }
-    ctx = StageContext(name, facts["version"], tmp, inputs, lineage, quiet)
+    ctx = StageContext(name, facts["version"], tmp, inputs, lineage, quiet, processes)
     started = time.perf_counter()
     run_facts = {}
     try:

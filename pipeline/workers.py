@@ -12,9 +12,12 @@ edited since the parent started would run that edit: ``preload`` imports the cal
 modules as the pool starts, and the runner checks a stage's code version in the worker.
 
 A job is a picklable top-level function and its arguments; its exception comes back to the
-parent and is raised there. A worker that dies (killed, out of memory) is an error naming its
-job. Closing the pool (or leaving its ``with`` block by an exception) stops the workers with
-SIGTERM, which they turn into ``SystemExit`` so that a stage's ``finally`` clauses run.
+parent and is raised there; ``report_progress(n)`` in a job reaches the pool's
+``on_progress``. ``map_jobs`` is the stage-side use: independent pieces of one stage (its
+training seeds, its trial policy's seeds) in processes of their own, results in order. A
+worker that dies (killed, out of memory) is an error naming its job. Closing the pool (or
+leaving its ``with`` block by an exception) stops the workers with SIGTERM, which they turn
+into ``SystemExit`` so that a stage's ``finally`` clauses run.
 """
 
 from __future__ import annotations
@@ -70,6 +73,20 @@ def unwind_on_sigterm() -> None:
 
 
 _slot: int | None = None  # this process's place in its pool (None outside a pool)
+_conn: Connection | None = None  # a worker's pipe to its parent
+
+
+@dataclass(frozen=True)
+class _Progress:
+    n: int
+    postfix: dict
+
+
+def report_progress(n: int = 1, **postfix: Any) -> None:
+    """In a worker's job: ``n`` more units done, and what to show beside the count (the
+    pool's ``on_progress`` hears both)."""
+    if _conn is not None:
+        _conn.send(_Progress(n, postfix))
 
 
 def slot() -> int:
@@ -83,8 +100,8 @@ def in_worker() -> bool:
 
 
 def _serve(conn: Connection, threads: int, index: int, preload: tuple[str, ...]) -> None:
-    global _slot
-    _slot = index
+    global _slot, _conn
+    _slot, _conn = index, conn
     unwind_on_sigterm()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the parent stops us with TERM
     limit_torch_threads(threads)
@@ -111,8 +128,16 @@ def _serve(conn: Connection, threads: int, index: int, preload: tuple[str, ...])
 class WorkerPool:
     """``size`` spawned workers; ``submit`` a job to an idle one, ``wait`` for results."""
 
-    def __init__(self, size: int, threads: int = 1, preload: tuple[str, ...] = ()) -> None:
+    def __init__(
+        self,
+        size: int,
+        threads: int = 1,
+        preload: tuple[str, ...] = (),
+        on_progress: Callable[..., None] | None = None,
+    ) -> None:
         context = multiprocessing.get_context("spawn")
+        # on_progress(job key, units, **postfix) hears report_progress in a job
+        self._on_progress = on_progress
         self._workers: list[_Worker] = []
         for index in range(size):
             parent, child = context.Pipe()
@@ -142,20 +167,28 @@ class WorkerPool:
         if not busy:
             return []
         done = []
-        for conn in wait(list(busy)):
-            worker = busy[conn]
-            try:
-                key, ok, value = conn.recv()
-            except EOFError:
-                worker.process.join(timeout=5)
-                key, ok = worker.job, False
-                value = WorkerDied(
-                    f"the worker running {key} died (exit code {worker.process.exitcode})"
-                )
-                self._workers.remove(worker)  # no job goes to a dead worker
-            worker.job = None
-            done.append((key, ok, value))
+        while not done:  # progress reports come in between
+            for conn in wait(list(busy)):
+                if (outcome := self._receive(busy[conn])) is not None:
+                    done.append(outcome)
         return done
+
+    def _receive(self, worker: _Worker) -> tuple[Any, bool, Any] | None:
+        """The worker's next message: its job's outcome, or None for a progress report."""
+        try:
+            message = worker.conn.recv()
+        except EOFError:
+            worker.process.join(timeout=5)
+            key, worker.job = worker.job, None
+            self._workers.remove(worker)  # no job goes to a dead worker
+            died = f"the worker running {key} died (exit code {worker.process.exitcode})"
+            return key, False, WorkerDied(died)
+        if isinstance(message, _Progress):
+            if self._on_progress is not None:
+                self._on_progress(worker.job, message.n, **message.postfix)
+            return None
+        worker.job = None
+        return message
 
     def close(self) -> None:
         """Stop every worker: idle ones are told to exit, busy ones get SIGTERM."""
@@ -179,3 +212,45 @@ class WorkerPool:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def map_jobs(
+    fn: Callable[..., Any],
+    jobs: list[tuple],
+    processes: int,
+    on_progress: Callable[..., None] = lambda n, **postfix: None,
+) -> list[Any]:
+    """``fn(*job, progress)`` for every job, the results in the jobs' order: one after another
+    in this process when ``processes`` is 1 or there is one job, else side by side in up to
+    ``processes`` workers at this process's torch thread count (so the same sums, the same
+    results). ``progress(n, **postfix)`` reaches ``on_progress`` from either. The first failure is
+    raised once the jobs already running have ended."""
+    if processes <= 1 or len(jobs) <= 1:
+        return [fn(*job, on_progress) for job in jobs]
+    torch = sys.modules.get("torch")
+    threads = (
+        torch.get_num_threads() if torch is not None else int(os.environ.get("OMP_NUM_THREADS", 1))
+    )
+    results: dict[int, Any] = {}
+    failure: BaseException | None = None
+    waiting = list(enumerate(jobs))
+    with WorkerPool(
+        min(processes, len(jobs)),
+        threads,
+        preload=(fn.__module__,),  # as the pool starts: the code this process checked
+        on_progress=lambda _key, n, **postfix: on_progress(n, **postfix),
+    ) as pool:
+        while waiting or pool.busy:
+            while failure is None and waiting and pool.idle:
+                index, job = waiting.pop(0)
+                pool.submit(index, fn, *job, report_progress)
+            if not pool.busy:
+                break
+            for index, ok, value in pool.wait():
+                if ok:
+                    results[index] = value
+                elif failure is None:
+                    failure = value
+    if failure is not None:
+        raise failure
+    return [results[i] for i in range(len(jobs))]

@@ -71,6 +71,31 @@ def test_trials_do_not_depend_on_what_ran_before_in_the_process(smoke_pipeline, 
     np.testing.assert_array_equal(again.states, first.states)
 
 
+def test_seeds_in_processes_of_their_own_make_the_same_files(smoke_pipeline, tmp_path, monkeypatch):
+    """With ``ctx.processes`` > 1 the trial policy's seeds act, and pi_II's seeds train, in
+    processes of their own: the same files as one after another in one process."""
+    from pipeline.registry import get_stage
+    from pipeline.runner import StageContext
+    from pipeline.stages import collect_trials, train_policy
+
+    monkeypatch.setattr(train_policy, "SPLIT_MIN_STEPS", 1)  # the smoke preset trains 20
+    monkeypatch.setattr(collect_trials, "SPLIT_MIN_TRIALS", 1)
+    config, _, paths = smoke_pipeline
+    for name in ("reacher_trials", "reacher_wtl"):
+        spec = config.stages[name]
+        registered = get_stage(spec.fn)
+        inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
+        output = tmp_path / name
+        output.mkdir()
+        ctx = StageContext(name, "split", output, inputs, read_lineage(paths[name]), True, 2)
+        registered.fn(registered.params_type(**spec.params), ctx)
+        made = [p.relative_to(output) for p in output.rglob("*") if p.is_file()]
+        differ = [f for f in made if (output / f).read_bytes() != (paths[name] / f).read_bytes()]
+        # the card names the version (here "split"), nothing else may differ
+        assert made and set(map(str, differ)) <= {"README.md", "meta/wtl_card.json"}, differ
+        assert set(ctx.timings) == ({"seed_0", "seed_1"} if name == "reacher_wtl" else set())
+
+
 def test_results_file_and_figure(smoke_pipeline, capsys):
     config, out, paths = smoke_pipeline
     eval_root = paths["reacher_eval"]

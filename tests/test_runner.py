@@ -445,6 +445,20 @@ def test_a_killed_worker_is_an_error_naming_its_stage(tmp_path):
     assert [p.parent.name for p in abandoned_temp_dirs(out)] == ["left"]
 
 
+def test_map_jobs_gives_results_in_order_with_progress_and_raises_a_failure():
+    from toy_stages import doubled
+
+    from pipeline.workers import map_jobs
+
+    heard = []
+    results = map_jobs(doubled, [(1,), (2,), (3,)], 2, lambda n, **p: heard.append((n, p)))
+    assert results == [2, 4, 6]
+    assert sorted(p["last"] for _, p in heard) == [1, 2, 3] and sum(n for n, _ in heard) == 3
+    assert map_jobs(doubled, [(5,)], 1) == [10]  # in this process
+    with pytest.raises(ValueError, match="doubled: -1 is negative"):
+        map_jobs(doubled, [(1,), (-1,), (3,)], 2)
+
+
 def test_jobs_and_threads_must_be_positive(tmp_path, capsys):
     path = write(tmp_path)
     for flag in ("--jobs", "--threads"):

@@ -114,3 +114,11 @@ def toy_files(params: FilesParams, ctx) -> None:
     for i in range(params.n_files):
         (ctx.output / f"f{i:04d}.txt").write_text(marker)
     time.sleep(params.sleep_s)
+
+
+def doubled(value: int, progress) -> int:
+    """A map_jobs job: reports one unit of progress, fails on a negative value."""
+    if value < 0:
+        raise ValueError(f"doubled: {value} is negative")
+    progress(1, last=value)
+    return 2 * value

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
 import torch
 
 from data_cards import render_card
-from pipeline.checkpoints import load_seeds
+from pipeline.checkpoints import load_seeds, resolve_device, seed_paths
 from pipeline.episode_bank import load_episode_bank
 from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import demos_of, policy_act_fn
@@ -20,6 +21,8 @@ from pipeline.seeds import small_seed, stream_rng, stream_seed
 from pipeline.suites import get_suite
 from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
 from pipeline.typecheck import Count, Device, Distinct, NonEmpty, Positive
+from pipeline.workers import map_jobs
+from policies.factory import load_policy
 
 TRIAL_FEATURES = {
     "cond_episode_index": {"dtype": "int64", "shape": (1,), "names": None},
@@ -36,6 +39,11 @@ TRIAL_DOCS = {
 }
 
 
+# pi_I's seeds act in processes of their own (ctx.processes > 1) only from this many trials
+# each: below, a process's start (~10 s of imports) costs more than the second core saves
+SPLIT_MIN_TRIALS = 500
+
+
 @dataclass
 class TrialsParams:
     trials_per_task: Positive = 1  # L
@@ -49,6 +57,47 @@ class TrialsParams:
     batch_envs: Positive = 100
     device: Device = "auto"  # auto: the GPU when present
     seed: Count = 0
+
+
+def _trials_of_seed(
+    params: TrialsParams,
+    trial_policy: Path,
+    demos_root: Path,
+    policy_seed: int,
+    jobs: list[tuple],
+    n_envs: int,
+    progress,
+    loaded: tuple | None = None,
+) -> list:
+    """pi_I seed ``policy_seed``'s trials of ``jobs`` ((seed, task, trial, conditioning demo)
+    each), ``n_envs`` at a time; ``loaded`` (its policy, the demos bank) where the caller has
+    them, else read here (in a process of its own)."""
+    if loaded is None:
+        path = seed_paths(trial_policy)[policy_seed]
+        policy = load_policy(path, method("wtl_trial").policy_type, resolve_device(params.device))
+        demos = load_episode_bank(demos_root, extra=("task_id",), images=policy.config.uses_images)
+    else:
+        policy, demos = loaded
+    suite = get_suite(demos.header["env_id"])
+    mine = demos_of(demos, [j[1] for j in jobs], [j[3] for j in jobs])
+    envs = make_vector_env(suite.env_id, n_envs, **image_observations(policy.config.uses_images))
+    try:
+        # pi_I samples its actions from torch's generator: seeded here, the trials are a
+        # function of the stage's inputs and seed, not of what ran before in the process
+        torch.manual_seed(small_seed("trial_actions", params.seed, policy_seed))
+        return rollout_in_batches(
+            envs,
+            lambda batch: policy_act_fn(
+                policy, mine.episodes, batch, sample=True, policy_view=suite.policy_view
+            ),
+            [suite.task_from_facts(f) for f in mine.facts],
+            [stream_seed("trial", params.seed, policy_seed, j[1].task_id, j[2]) for j in jobs],
+            suite.max_steps,
+            on_batch=progress,
+            info_keys=suite.info_keys,
+        )
+    finally:
+        envs.close()
 
 
 @stage("collect_trials", params=TrialsParams, output="dataset", inputs=("demos", "trial_policy"))
@@ -71,33 +120,27 @@ def collect_trials(params: TrialsParams, ctx) -> None:
         for t in tasks
         for trial in range(params.trials_per_task)
     ]
-    conditioning = demos_of(demos, [j[1] for j in jobs], [j[3] for j in jobs])
-    envs = make_vector_env(
-        suite.env_id, min(params.batch_envs, len(jobs)), **image_observations(vision)
-    )
     bar = ctx.progress(len(jobs), "trials", unit="ep")
-    episodes = []
-    for policy_seed, policy in policies.items():
-        # pi_I samples its actions from torch's generator: seeded here, the trials are a
-        # function of the stage's inputs and seed, not of what ran before in the process
-        torch.manual_seed(small_seed("trial_actions", params.seed, policy_seed))
-        index = np.array([i for i, j in enumerate(jobs) if j[0] == policy_seed])
-        mine = conditioning.subset(index)
-        episodes += rollout_in_batches(
-            envs,
-            lambda batch, p=policy, d=mine.episodes: policy_act_fn(
-                p, d, batch, sample=True, policy_view=suite.policy_view
-            ),
-            [suite.task_from_facts(f) for f in mine.facts],
-            [
-                stream_seed("trial", params.seed, policy_seed, j[1].task_id, j[2])
-                for j in (jobs[i] for i in index)
-            ],
-            suite.max_steps,
-            on_batch=bar.update,
-            info_keys=suite.info_keys,
+    n_envs = min(params.batch_envs, len(jobs))  # one width for every seed: the same batches
+    # per pi_I seed, seeded on its own: here one after another, or side by side in processes
+    per_seed = [
+        (
+            params,
+            ctx.inputs["trial_policy"],
+            ctx.inputs["demos"],
+            s,
+            [j for j in jobs if j[0] == s],
+            n_envs,
         )
-    envs.close()
+        for s in policies
+    ]
+    if ctx.processes > 1 and len(per_seed) > 1 and len(jobs) / len(per_seed) >= SPLIT_MIN_TRIALS:
+        episodes = map_jobs(_trials_of_seed, per_seed, ctx.processes, lambda n, **_: bar.update(n))
+    else:
+        episodes = [
+            _trials_of_seed(*job, bar.update, loaded=(policies[job[3]], demos)) for job in per_seed
+        ]
+    episodes = [e for seed_episodes in episodes for e in seed_episodes]
 
     features = suite.features(TRIAL_FEATURES, images=vision)
     writer = episode_writer(ctx.output, f"wtl/{ctx.stage}", suite, features, vision)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -24,6 +25,7 @@ from pipeline.methods import method, trained_by
 from pipeline.registry import stage
 from pipeline.rollout import make_vector_env
 from pipeline.seeds import small_seed, stream_rng
+from pipeline.tasks import read_tasks
 from pipeline.typecheck import (
     Above,
     Count,
@@ -33,6 +35,7 @@ from pipeline.typecheck import (
     Seeds,
     check_fields,
 )
+from pipeline.workers import map_jobs
 from policies.contextual.configuration_contextual import (
     ACTION_KEY,
     RELATIVE_ACTION_STATS,
@@ -41,6 +44,9 @@ from policies.contextual.configuration_contextual import (
 from policies.contextual.context import to_tensors
 from policies.factory import get_policy_class, make_policy, user_config_fields
 
+# seeds train in processes of their own (ctx.processes > 1) only from this many steps: below,
+# a process's start (~10 s of imports) costs more than the second core saves
+SPLIT_MIN_STEPS = 1000
 # policy config fields the stage sets itself: the env's action box and the learning rate
 STAGE_SET_FIELDS = {"action_low", "action_high", "optimizer_lr"}
 
@@ -127,98 +133,32 @@ def action_bounds(env_id: str) -> dict[str, list[float]]:
     return {"action_low": low.tolist(), "action_high": high.tolist()}
 
 
-def train(
-    params: TrainParams,
-    ctx,
-    make_sampler,
-    bank: EpisodeBank,
-    stats: dict,
-):
-    device = resolve_device(params.device)
-    bar = ctx.progress(params.steps * len(params.seeds), f"{params.policy} train", unit="step")
-    summary = {"policy": params.policy, "device": device, "seeds": {}}
-    bounds = action_bounds(bank.header["env_id"])  # the same for every seed: read the env once
-    for seed in params.seeds:
-        torch.manual_seed(small_seed("training", seed))
-        rng = stream_rng("training", seed)
-        policy = make_policy(
-            method(params.policy).policy_type,
-            bank.states.shape[-1],
-            bank.actions.shape[-1],
-            stats,
-            device=device,
-            optimizer_lr=params.lr,
-            **{**bounds, **params.policy_config},
-        )
-        sampler = make_sampler(policy.config, seed)
-        optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
-        schedule = (
-            torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, params.steps)
-            if params.lr_schedule == "cosine"
-            else None
-        )
-        out = seed_dir(ctx.output, seed)
-        out.mkdir(parents=True)
-        keep = set(snapshot_steps(params.steps, params.snapshots))
-        log_rows, started, window = [], time.perf_counter(), []
-        for step in range(1, params.steps + 1):
-            batch = to_tensors(sampler.sample(params.batch_tasks, rng), device)
-            loss, logged = policy(batch)  # logged["loss"]: a float, as LeRobot's policies log
-            optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
-            optimizer.step()
-            if schedule is not None:
-                schedule.step()
-            window.append(logged["loss"])  # (a second float(loss) would sync a GPU again)
-            if step % params.log_every == 0 or step == params.steps:
-                elapsed = time.perf_counter() - started
-                row = {"step": step, "loss": float(np.mean(window))}
-                log_rows.append(row)
-                bar.set_postfix(
-                    seed=seed, loss=f"{row['loss']:.4f}", steps_s=f"{step / elapsed:.0f}"
-                )
-                window = []
-            if step in keep and step != params.steps:
-                policy.save_pretrained(out / "snapshots" / f"step_{step:07d}")
-            bar.update(1)
-        policy.save_pretrained(out)
-        if params.steps in keep:
-            policy.save_pretrained(out / "snapshots" / f"step_{params.steps:07d}")
-        with open(out / "train_log.csv", "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(log_rows[0]))
-            writer.writeheader()
-            writer.writerows(log_rows)
-        summary["seeds"][str(seed)] = {"final_loss": log_rows[-1]["loss"]}
-        wall = time.perf_counter() - started
-        ctx.timings[f"seed_{seed}"] = {
-            "wall_s": round(wall, 3),
-            "steps_per_s": round(params.steps / wall, 1),
-        }
-    (Path(ctx.output) / "training.json").write_text(json.dumps(summary, indent=2) + "\n")
+@dataclass
+class TrainingData:
+    """What every seed of a training stage trains on, loaded once per process."""
+
+    bank: EpisodeBank  # the demonstrations (their shapes, env and normalisation)
+    make_sampler: Callable[[Any, int], Any]  # (policy config, seed) -> batch sampler
+    stats: dict
 
 
-@stage("train_policy", params=ImitationParams, output="checkpoint", inputs=("demos",))
-def train_policy(params: ImitationParams, ctx) -> None:
+def _imitation_data(params: TrainParams, inputs: dict[str, Path]) -> TrainingData:
     images = bool(params.policy_config.get("image_key"))
-    bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=images)
-    train(
-        params,
-        ctx,
+    bank = load_episode_bank(inputs["demos"], extra=("task_id",), images=images)
+    return TrainingData(
+        bank,
         lambda config, _seed: ImitationSampler(
             bank, config, target_steps=params.target_steps or None
         ),
-        bank,
         normalisation_stats(bank, params.policy_config),
     )
 
 
-@stage("train_retrial", params=RetrialParams, output="checkpoint", inputs=("demos", "trials"))
-def train_retrial(params: RetrialParams, ctx) -> None:
+def _retrial_data(params: TrainParams, inputs: dict[str, Path]) -> TrainingData:
     images = bool(params.policy_config.get("image_key"))
-    demos = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=images)
+    demos = load_episode_bank(inputs["demos"], extra=("task_id",), images=images)
     trials = load_episode_bank(
-        ctx.inputs["trials"], extra=("task_id", "cond_episode_index", "policy_seed"), images=images
+        inputs["trials"], extra=("task_id", "cond_episode_index", "policy_seed"), images=images
     )
     missing = set(params.seeds) - set(int(s) for s in np.unique(trials.columns["policy_seed"]))
     if missing:
@@ -226,12 +166,130 @@ def train_retrial(params: RetrialParams, ctx) -> None:
             f"train_retrial.seeds: no trials of trial-policy seed(s) {sorted(missing)}; "
             "pi_II seed s trains on the trials of pi_I seed s"
         )
-    train(
-        params,
-        ctx,
+    return TrainingData(
+        demos,
         lambda config, seed: RetrialSampler(
             demos, trials, config, seed, target_steps=params.target_steps or None
         ),
-        demos,
         normalisation_stats(demos, params.policy_config),
     )
+
+
+_loaded: dict[tuple, TrainingData] = {}  # a seed process's data, kept for its next seed
+
+
+def _train_seed_loading(load, params, inputs, bounds, output, seed, progress) -> dict:
+    """``train_seed`` in a process of its own, which loads the stage's data first."""
+    key = (load.__qualname__, tuple(sorted(inputs.items())))
+    if key not in _loaded:
+        _loaded.clear()
+        _loaded[key] = load(params, inputs)
+    return train_seed(params, _loaded[key], bounds, output, seed, progress)
+
+
+def train_seed(
+    params: TrainParams,
+    data: TrainingData,
+    bounds: dict[str, list[float]],
+    output: Path,
+    seed: int,
+    progress: Callable[..., None],
+) -> dict:
+    """One training seed, from its own seeded generators (so seeds can train in any order or
+    side by side): ``seed_<s>/`` with the final checkpoint, snapshots and the loss log.
+    Returns its final loss and timing."""
+    device = resolve_device(params.device)
+    torch.manual_seed(small_seed("training", seed))
+    rng = stream_rng("training", seed)
+    policy = make_policy(
+        method(params.policy).policy_type,
+        data.bank.states.shape[-1],
+        data.bank.actions.shape[-1],
+        data.stats,
+        device=device,
+        optimizer_lr=params.lr,
+        **{**bounds, **params.policy_config},
+    )
+    sampler = data.make_sampler(policy.config, seed)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
+    schedule = (
+        torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, params.steps)
+        if params.lr_schedule == "cosine"
+        else None
+    )
+    out = seed_dir(output, seed)
+    out.mkdir(parents=True)
+    keep = set(snapshot_steps(params.steps, params.snapshots))
+    log_rows, started, window = [], time.perf_counter(), []
+    for step in range(1, params.steps + 1):
+        batch = to_tensors(sampler.sample(params.batch_tasks, rng), device)
+        loss, logged = policy(batch)  # logged["loss"]: a float, as LeRobot's policies log
+        optimizer.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
+        optimizer.step()
+        if schedule is not None:
+            schedule.step()
+        window.append(logged["loss"])  # (a second float(loss) would sync a GPU again)
+        postfix = {}
+        if step % params.log_every == 0 or step == params.steps:
+            elapsed = time.perf_counter() - started
+            row = {"step": step, "loss": float(np.mean(window))}
+            log_rows.append(row)
+            postfix = {
+                "seed": seed,
+                "loss": f"{row['loss']:.4f}",
+                "steps_s": f"{step / elapsed:.0f}",
+            }
+            window = []
+        if step in keep and step != params.steps:
+            policy.save_pretrained(out / "snapshots" / f"step_{step:07d}")
+        progress(1, **postfix)
+    policy.save_pretrained(out)
+    if params.steps in keep:
+        policy.save_pretrained(out / "snapshots" / f"step_{params.steps:07d}")
+    with open(out / "train_log.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(log_rows[0]))
+        writer.writeheader()
+        writer.writerows(log_rows)
+    wall = time.perf_counter() - started
+    return {
+        "final_loss": log_rows[-1]["loss"],
+        "timing": {"wall_s": round(wall, 3), "steps_per_s": round(params.steps / wall, 1)},
+    }
+
+
+def train(params: TrainParams, ctx, load: Callable[[TrainParams, dict], TrainingData]) -> None:
+    """Every seed of ``params.seeds``: here one after another, or in up to ``ctx.processes``
+    processes side by side (each seed's result is the same either way)."""
+    bar = ctx.progress(params.steps * len(params.seeds), f"{params.policy} train", unit="step")
+
+    def progress(n: int, **postfix) -> None:
+        bar.update(n)
+        if postfix:
+            bar.set_postfix(**postfix)
+
+    split = ctx.processes > 1 and len(params.seeds) > 1 and params.steps >= SPLIT_MIN_STEPS
+    data = None if split else load(params, ctx.inputs)
+    header = data.bank.header if data else read_tasks(ctx.inputs["demos"])[0]
+    bounds = action_bounds(header["env_id"])  # the same for every seed: read the env once
+    if data is not None:
+        results = [train_seed(params, data, bounds, ctx.output, s, progress) for s in params.seeds]
+    else:
+        jobs = [(load, params, ctx.inputs, bounds, ctx.output, s) for s in params.seeds]
+        results = map_jobs(_train_seed_loading, jobs, ctx.processes, progress)
+    summary = {"policy": params.policy, "device": resolve_device(params.device), "seeds": {}}
+    for seed, result in zip(params.seeds, results, strict=True):
+        summary["seeds"][str(seed)] = {"final_loss": result["final_loss"]}
+        ctx.timings[f"seed_{seed}"] = result["timing"]
+    (Path(ctx.output) / "training.json").write_text(json.dumps(summary, indent=2) + "\n")
+
+
+@stage("train_policy", params=ImitationParams, output="checkpoint", inputs=("demos",))
+def train_policy(params: ImitationParams, ctx) -> None:
+    train(params, ctx, _imitation_data)
+
+
+@stage("train_retrial", params=RetrialParams, output="checkpoint", inputs=("demos", "trials"))
+def train_retrial(params: RetrialParams, ctx) -> None:
+    train(params, ctx, _retrial_data)
