@@ -87,7 +87,8 @@ def rollout(
         reward = np.zeros(n)
         terminated = np.zeros(n, dtype=bool)
         truncated = np.zeros(n, dtype=bool)
-        for i in np.flatnonzero(alive):
+        live = np.flatnonzero(alive)
+        for i in live:
             env_obs[i], reward[i], terminated[i], truncated[i], last_info[i] = envs.envs[i].step(
                 action[i]
             )
@@ -95,7 +96,7 @@ def rollout(
         rewards.append(reward)
         successes.append(np.array([bool(i.get("is_success", False)) for i in last_info]))
         for key in info_keys:
-            missing = [i for i in np.flatnonzero(alive) if key not in last_info[i]]
+            missing = [i for i in live if key not in last_info[i]]
             if missing:
                 have = sorted(last_info[missing[0]])
                 raise KeyError(f"rollout: the env's info has no {key!r} (has {have})")
