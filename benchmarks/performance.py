@@ -8,9 +8,12 @@ Parts (each prints its rows; run alone on an idle machine, the ratios need it):
   jobs      a reduced reacher pipeline (``wtl run reacher_eval``, steps and tasks cut by the
             ``perf`` preset this script adds to a copy of stages.yaml): the old default
             (-j 1, 2 threads) and the new (-j 2, 1 thread each), alone and beside a busy process
+  seeds     one training stage (reacher MAML MIL, 2 seeds x 1,500 steps) with its seeds one
+            after another (-j 1) and side by side in processes of their own (-j 2); the
+            weights compared byte for byte
   status    `wtl status` on an up-to-date --out: validating (cold cache) vs the cached config
 
-Run: uv run python benchmarks/performance.py [--parts threads rollouts jobs status]
+Run: uv run python benchmarks/performance.py [--parts threads rollouts jobs seeds status]
 """
 
 from __future__ import annotations
@@ -123,9 +126,15 @@ PERF_PRESET = {
 }
 
 
+SEEDS_PRESET = {
+    "reacher_demos": PERF_PRESET["reacher_demos"],
+    "reacher_mil_maml": {"steps": 1500},
+}
+
+
 def _perf_config(folder: Path) -> Path:
     raw = yaml.safe_load((ROOT / "stages.yaml").read_text())
-    raw.setdefault("presets", {})["perf"] = PERF_PRESET
+    raw.setdefault("presets", {}).update(perf=PERF_PRESET, perf_seeds=SEEDS_PRESET)
     path = folder / "stages.yaml"
     path.write_text(yaml.safe_dump(raw, sort_keys=False))
     return path
@@ -163,6 +172,27 @@ def part_jobs() -> None:
     print(f"  after/before alone: {after / before:.2f}")
 
 
+def part_seeds() -> None:
+    """A training stage's seeds one after another against side by side (the demos made once
+    and hard-linked into both output dirs, so only the training stage runs)."""
+    took, weights = {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        config = _perf_config(Path(tmp))
+        preset = ("-c", str(config), "--preset", "perf_seeds", "--quiet")
+        _wtl("run", "reacher_demos", *preset, "--out", f"{tmp}/demos")
+        for jobs in ("1", "2"):
+            out = Path(tmp, f"j{jobs}")
+            shutil.copytree(f"{tmp}/demos", out, copy_function=os.link)
+            took[jobs] = _wtl("run", "reacher_mil_maml", *preset, "--out", str(out), "-j", jobs)
+            weights[jobs] = sorted(
+                (p.relative_to(out).as_posix(), p.read_bytes())
+                for p in (out / "reacher_mil_maml").rglob("model.safetensors")
+            )
+    print("## seeds: reacher MAML MIL, 2 seeds x 1,500 steps, one torch thread per process")
+    print(f"  one after another (-j 1) {took['1']:6.1f} s   side by side (-j 2) {took['2']:6.1f} s")
+    print(f"  ratio {took['2'] / took['1']:.2f}; weights identical: {weights['1'] == weights['2']}")
+
+
 def part_status() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         os.environ["WTL_CACHE_DIR"] = f"{tmp}/cache"
@@ -178,6 +208,7 @@ PARTS = {
     "threads": part_threads,
     "rollouts": part_rollouts,
     "jobs": part_jobs,
+    "seeds": part_seeds,
     "status": part_status,
 }
 
