@@ -139,7 +139,9 @@ stages:
     deps: {demos: gripper_demos}
     # the contextual policies' head (MDN, K and lr chosen on meta_val like theirs) and steps;
     # a 2 x 100 actor and batch 32 tasks: a second-order step through the 2 x 256 net costs
-    # 3x as much. The matched control (MIL at 2 x 100) is in docs/gripper_results.md
+    # 3x as much. Matched control, MIL at 2 x 100: 0.500 on meta_val (0.608 at 2 x 256);
+    # inner lr 0.01 and loss x 1 kept: 0.267, against x 10 0.242, inner 0.1 + x 10 0.208
+    # (docs/baselines.md)
     params:
       <<: *gripper_train
       policy: mil_maml
@@ -160,9 +162,10 @@ stages:
     description: pi_I's trials on every gripper meta-train task, per task and pi_I seed
     deps: {demos: gripper_demos, trial_policy: gripper_wtl_trial}
     params:
-      # the paper uses 1; 2 give pi_II twice the (demo, trial) pairs per target demo:
-      # WTL on meta_val 0.675 -> 0.725 (docs/gripper_results.md)
-      trials_per_task: 2
+      # the paper uses 1; more give pi_II more (demo, trial) pairs per target demo. WTL on
+      # meta_val: 0.675 (1) -> 0.725 (2) at older code; 0.725 (2) -> 0.800 (4) at this
+      # protocol (docs/meta_val/gripper_variants.json)
+      trials_per_task: 4
       batch_envs: 64
       conditioning_demo: first   # the original-layout demo, as at meta-test
       seed: 0
