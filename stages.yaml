@@ -155,7 +155,9 @@ stages:
     params:
       <<: *gripper_train
       policy: wtl_trial
-      policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv}
+      # K 20 chosen on meta_val: pi_I 0.508 against 0.458 at K 10, and WTL from its trials
+      # 0.758 against 0.725 (docs/meta_val/gripper_variants.json)
+      policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv, mdn_components: 20}
 
   gripper_trials:
     fn: collect_trials
