@@ -179,7 +179,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--jobs",
         type=_positive,
         default=usable_cpus(),
-        help="stages run side by side, each in a worker process (default: the usable CPUs, "
+        help="stages run side by side, each in a worker process, and a stage's training "
+        "seeds (or trial policy seeds) in up to JOBS processes (default: the usable CPUs, "
         f"here {usable_cpus()}); changes nothing made",
     )
     p.add_argument(
