@@ -222,9 +222,12 @@ def map_jobs(
 ) -> list[Any]:
     """``fn(*job, progress)`` for every job, the results in the jobs' order: one after another
     in this process when ``processes`` is 1 or there is one job, else side by side in up to
-    ``processes`` workers at this process's torch thread count (so the same sums, the same
-    results). ``progress(n, **postfix)`` reaches ``on_progress`` from either. The first failure is
-    raised once the jobs already running have ended."""
+    twice ``processes`` workers at this process's torch thread count (so the same sums, the
+    same results). Twice: 3 seeds on 2 cores in 2 processes take two rounds, the second with
+    a core idle; in 3 they share the cores and end together (one-thread processes share a
+    core without the slowdown of a multi-threaded one). ``progress(n, **postfix)`` reaches
+    ``on_progress`` from either. The first failure is raised once the jobs already running
+    have ended."""
     if processes <= 1 or len(jobs) <= 1:
         return [fn(*job, on_progress) for job in jobs]
     torch = sys.modules.get("torch")
@@ -235,7 +238,7 @@ def map_jobs(
     failure: BaseException | None = None
     waiting = list(enumerate(jobs))
     with WorkerPool(
-        min(processes, len(jobs)),
+        min(2 * processes, len(jobs)),
         threads,
         preload=(fn.__module__,),  # as the pool starts: the code this process checked
         on_progress=lambda _key, n, **postfix: on_progress(n, **postfix),
