@@ -180,7 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=_positive,
         default=usable_cpus(),
         help="stages run side by side, each in a worker process, and a stage's training "
-        "seeds (or trial policy seeds) in up to JOBS processes (default: the usable CPUs, "
+        "seeds (or trial policy seeds) in up to 2 x JOBS processes (default: the usable CPUs, "
         f"here {usable_cpus()}); changes nothing made",
     )
     p.add_argument(
