@@ -61,8 +61,8 @@ class StageContext:
     inputs: dict[str, Path]  # input role -> finished upstream output
     lineage: dict[str, Any]
     quiet: bool = False
-    # how many processes the stage may split its independent work into (its training seeds,
-    # its trial policy's seeds): the run's -j, so one run uses at most -j cores per stage
+    # the run's -j: whether, and how widely, the stage may split its independent work (its
+    # training seeds, its trial policy's seeds) into processes (workers.map_jobs)
     processes: int = 1
     # what the run measured of itself (wall-clock rates, times): kept in wtl_run.json beside
     # the lineage, not in the output, so two runs of one version make identical content
