@@ -34,7 +34,10 @@ def test_gripper_policies_are_the_papers_architecture(smoke_pipeline):
     for name, (demo, trial) in expected.items():
         policy = load_policy(paths[name] / "seed_0")
         cfg = policy.config
-        assert (cfg.head, cfg.mdn_components, cfg.layer_norm) == ("mdn", 10, True)
+        # the K of the paper's grid (10 or 20) that stages.yaml chose for the stage
+        declared = config.stages[name].params["policy_config"].get("mdn_components")
+        assert (cfg.head, cfg.mdn_components, cfg.layer_norm) == ("mdn", declared, True)
+        assert declared in (10, 20)
         assert (cfg.demo_embedding, cfg.trial_embedding) == (demo, trial)
         assert cfg.subsample_length == 40 and cfg.relative_action_dims == [0, 1, 2]
         # clamped to the env's action box, not the reacher's [-1, 1] (yaw spans +-pi)

@@ -47,7 +47,9 @@ def test_a_variant_copies_what_it_changes_and_what_depends_on_it(tmp_path):
     }
     stages = spec["stages"]
     assert stages["gripper_trials__one"]["params"]["trials_per_task"] == 1
-    assert stages["gripper_trials"]["params"]["trials_per_task"] == 2  # the original stays
+    # the original stays as stages.yaml declares it
+    original = SPEC["stages"]["gripper_trials"]["params"]["trials_per_task"]
+    assert original != 1 and stages["gripper_trials"]["params"]["trials_per_task"] == original
     assert stages["gripper_wtl__one"]["deps"]["trials"] == "gripper_trials__one"
     val = stages["gripper_rollouts__one"]
     assert val["params"]["split"] == "meta_val" and val["deps"]["wtl"] == "gripper_wtl__one"
