@@ -1,6 +1,6 @@
 # The Watch-Try-Learn pipeline as data. `wtl stages` lists it, `wtl run` runs what is out of
 # date, `wtl status` says why. Params here are the default preset (the CPU main job on 2
-# cores: ~43 minutes for both suites, their stages side by side); the presets
+# cores: ~15 min for the reacher's stages and ~38 for the gripper's); the presets
 # below override them. A bare `wtl run` runs the default targets (and what they need); the
 # BC + SAC comparison, ~35 min more on 2 cores, runs with `wtl run gripper_bc_sac`.
 default_targets: [reacher_eval, gripper_eval]
