@@ -459,6 +459,15 @@ def test_map_jobs_gives_results_in_order_with_progress_and_raises_a_failure():
         map_jobs(doubled, [(1,), (-1,), (3,)], 2)
 
 
+def test_map_jobs_runs_three_jobs_at_once_on_two_processes(tmp_path):
+    """Up to twice ``processes``: 3 seeds on 2 cores share them and end together."""
+    from toy_stages import meets
+
+    from pipeline.workers import map_jobs
+
+    assert map_jobs(meets, [(str(tmp_path), 3)] * 3, 2) == [True, True, True]
+
+
 def test_jobs_and_threads_must_be_positive(tmp_path, capsys):
     path = write(tmp_path)
     for flag in ("--jobs", "--threads"):

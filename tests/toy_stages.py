@@ -122,3 +122,10 @@ def doubled(value: int, progress) -> int:
         raise ValueError(f"doubled: {value} is negative")
     progress(1, last=value)
     return 2 * value
+
+
+def meets(folder: str, count: int, progress) -> bool:
+    """A map_jobs job that ends only once ``count`` such jobs have started: they run at once."""
+    os.environ["WTL_TOY_MEET"] = f"{folder}:{count}"
+    _meet_the_others()
+    return True
