@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from pipeline.config import DEFAULT_PRESET, ConfigError, load_config
-from pipeline.runner import StageCodeChanged
+from pipeline.runner import EXECUTORS, StageCodeChanged
 from pipeline.viz_command import add_arguments as viz_arguments
 from pipeline.workers import unwind_on_sigterm, usable_cpus
 
@@ -32,6 +32,8 @@ def _remote_args(parser: argparse.ArgumentParser) -> None:
 def cmd_run(args: argparse.Namespace) -> int:
     from pipeline.runner import run
 
+    if args.ray_address and args.executor != "ray":
+        raise ConfigError(f"--ray-address {args.ray_address}: it needs --executor ray")
     config = load_config(args.config, args.preset)
     run(
         config,
@@ -39,8 +41,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         args.stages or None,
         force=args.force,
         quiet=args.quiet,
-        jobs=args.jobs,
+        jobs=args.jobs or (None if args.executor == "ray" else usable_cpus()),
         threads=args.threads,
+        executor=args.executor,
+        ray_address=args.ray_address,
     )
     from pipeline.results import collect_results, format_table
 
@@ -178,10 +182,23 @@ def build_parser() -> argparse.ArgumentParser:
         "-j",
         "--jobs",
         type=_positive,
-        default=usable_cpus(),
         help="stages run side by side, each in a worker process, and a stage's training "
         "seeds (or trial policy seeds) in up to 2 x JOBS processes (default: the usable CPUs, "
-        f"here {usable_cpus()}); changes nothing made",
+        f"here {usable_cpus()}; under Ray the cluster's CPUs / THREADS); changes nothing made",
+    )
+    p.add_argument(
+        "--executor",
+        choices=EXECUTORS,
+        default="local",
+        help="local: worker processes on this machine; ray: every stage, and every training "
+        "seed or trial policy seed of one, a Ray task (docs/distributed.md); changes "
+        "nothing made",
+    )
+    p.add_argument(
+        "--ray-address",
+        metavar="ADDR",
+        help="the Ray cluster to run on (HOST:PORT, or auto); default: a local cluster "
+        "started for the run (with --executor ray)",
     )
     p.add_argument(
         "--threads",

@@ -31,6 +31,7 @@ RUNNER_MODULES = frozenset(
         "pipeline.lineage",
         "pipeline.config_cache",
         "pipeline.workers",
+        "pipeline.ray_executor",
     }
 )
 DATA_FILES = "DATA_FILES"  # the module-level name that registers a module's data files

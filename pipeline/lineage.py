@@ -112,6 +112,13 @@ def temp_dir(out: Path, stage: str, version: str) -> Path:
     return out / stage / f"{TMP_PREFIX}{version}-{_owner()}"
 
 
+def temp_dirs_of(out: Path, stage: str, version: str) -> list[Path]:
+    """Every temp dir of ``version`` (this process's and dead tries', e.g. a killed worker's
+    that a retry follows: whoever holds the version's lock may remove them all)."""
+    root = stage_dir(out, stage)
+    return sorted(root.glob(f"{TMP_PREFIX}{version}-*")) if root.is_dir() else []
+
+
 def aside_dir(out: Path, stage: str, version: str) -> Path:
     """Where a finished output goes while a forced re-run's output takes its place."""
     return out / stage / f"{TMP_PREFIX}old-{version}-{_owner()}"

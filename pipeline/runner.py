@@ -31,12 +31,13 @@ from pipeline.lineage import (
     lock_path,
     read_lineage,
     temp_dir,
+    temp_dirs_of,
     version_dir,
     write_lineage,
 )
 from pipeline.locks import locked
 from pipeline.registry import get_stage
-from pipeline.workers import WorkerPool, in_worker, limit_torch_threads
+from pipeline.workers import WorkerPool, in_worker, limit_torch_threads, usable_cpus
 from pipeline.workers import slot as worker_slot
 
 
@@ -70,9 +71,16 @@ class StageContext:
     _bars: list = field(default_factory=list)
 
     def progress(self, total: int, desc: str | None = None, unit: str = "it") -> tqdm:
+        label = f"{self.stage}" + (f" {desc}" if desc else "")
+        if not self.quiet and _in_ray_task():  # Ray's driver draws the bars of its tasks
+            from pipeline.ray_executor import ProgressBar
+
+            bar = ProgressBar(total, label, unit)
+            self._bars.append(bar)
+            return bar
         bar = tqdm(
             total=total,
-            desc=f"{self.stage}" + (f" {desc}" if desc else ""),
+            desc=label,
             unit=unit,
             disable=self.quiet,
             position=worker_slot(),  # side-by-side stages keep a terminal line each
@@ -95,6 +103,13 @@ class StageStatus:
     def line(self) -> str:
         why = f" ({'; '.join(self.reasons)})" if self.reasons else ""
         return f"{self.stage:<24} {self.version}  {self.state}{why}"
+
+
+def _in_ray_task() -> bool:
+    """Whether this process runs a Ray executor's task (ray is imported only then)."""
+    if "pipeline.ray_executor" not in sys.modules:
+        return False
+    return sys.modules["pipeline.ray_executor"].in_ray_task()
 
 
 def _print(line: str) -> None:
@@ -162,6 +177,9 @@ def _why_stale(deps: dict[str, str], facts: dict, previous: dict) -> tuple[str, 
     return tuple(reasons) or ("version changed",)
 
 
+EXECUTORS = ("local", "ray")
+
+
 def run(
     config: PipelineConfig,
     out: Path,
@@ -169,17 +187,24 @@ def run(
     force: bool = False,
     quiet: bool = False,
     log=_print,
-    jobs: int = 1,
+    jobs: int | None = 1,
     threads: int = 1,
+    executor: str = "local",
+    ray_address: str | None = None,
 ) -> dict[str, Path]:
     """Run ``targets`` (default: the config's ``default_targets``, else all) and whatever
     they need that is out of date.
 
     ``jobs`` stages run side by side (in worker processes, each as soon as its inputs are
-    made), each with ``threads`` torch threads. Neither is part of a version; ``threads`` is
-    recorded with each run (CPU sums depend on it), ``jobs`` changes nothing made.
+    made), each with ``threads`` torch threads; None: this machine's usable CPUs, or the
+    Ray cluster's CPUs / ``threads``. ``executor`` "ray" makes every stage a Ray task on the
+    cluster at ``ray_address`` (a local one when None; ``pipeline.ray_executor``). None of
+    them is part of a version; ``threads`` is recorded with each run (CPU sums depend on
+    it), ``jobs`` and the executor change nothing made.
     Returns the output path of every stage in the closure.
     """
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor {executor!r}: expected one of {', '.join(EXECUTORS)}")
     out = Path(out)
     targets = targets or list(config.default_targets) or None
     unknown = [t for t in targets or [] if t not in config.stages]
@@ -196,21 +221,42 @@ def run(
     versions = stage_versions(config)
     paths = {name: version_dir(out, name, versions[name]["version"]) for name in names}
     todo = [name for name in names if name in forced or not is_complete(paths[name])]
-    make = {
-        name: (config, name, versions[name], paths, out, quiet, name in forced, jobs)
-        for name in todo
-    }
-    concurrent = jobs > 1 and len(todo) > 1
-    if todo and not concurrent:
-        limit_torch_threads(threads)
-    for name in names:
-        if name not in make:
-            log(f"[skip] {name} {versions[name]['version']} up to date")
-        elif not concurrent:  # in dependency order, in this process
-            _make(*make[name], log=log)
-    if concurrent:
-        _make_concurrently(config, list(make.values()), jobs, threads, out)
+
+    def make(name: str, jobs: int) -> tuple:
+        return (config, name, versions[name], paths, out, quiet, name in forced, jobs)
+
+    if executor == "local":
+        jobs = jobs or usable_cpus()
+        if jobs > 1 and len(todo) > 1:
+            _log_skipped(names, todo, versions, log)
+            pool = WorkerPool(min(jobs, len(todo)), threads, preload=(__name__,))
+            _make_concurrently(config, [make(n, jobs) for n in todo], pool, out)
+            return paths
+        if todo:
+            limit_torch_threads(threads)
+        for name in names:  # in dependency order, in this process
+            if name in todo:
+                _make(*make(name, jobs), log=log)
+            else:
+                _log_skipped([name], todo, versions, log)
+        return paths
+    _log_skipped(names, todo, versions, log)
+    if todo:
+        from pipeline.ray_executor import RayPool, ray_session
+
+        with ray_session(ray_address, jobs * threads if jobs else None) as cpus:
+            if threads > cpus:
+                raise ConfigError(f"--threads {threads}: the Ray cluster has {cpus} CPUs")
+            jobs = jobs or max(1, cpus // threads)
+            pool = RayPool(jobs, threads, (__name__,))
+            _make_concurrently(config, [make(n, jobs) for n in todo], pool, out)
     return paths
+
+
+def _log_skipped(names: list[str], todo: list[str], versions: dict, log) -> None:
+    for name in names:
+        if name not in todo:
+            log(f"[skip] {name} {versions[name]['version']} up to date")
 
 
 def _make(
@@ -238,15 +284,15 @@ def _make(
         _materialise(config, name, facts, final, paths, out, quiet, processes, log)
 
 
-def _make_concurrently(config, make: list[tuple], jobs: int, threads: int, out: Path) -> None:
-    """Every stage of ``make`` in a worker process, up to ``jobs`` at a time, each as soon as
-    its upstream stages are made. The first failure stops new starts; the stages running then
-    finish, and the failure is raised."""
+def _make_concurrently(config, make: list[tuple], pool, out: Path) -> None:
+    """Every stage of ``make`` in ``pool`` (local workers or Ray tasks), as many at a time
+    as it has room for, each as soon as its upstream stages are made. The first failure
+    stops new starts; the stages running then finish, and the failure is raised."""
     waiting = {args[1]: args for args in make}
     priority = _priorities(config, list(waiting), out)
     running: set[str] = set()
     failure: BaseException | None = None
-    with WorkerPool(min(jobs, len(make)), threads, preload=(__name__,)) as pool:
+    with pool:
         while waiting or running:
             ready = sorted(
                 (
@@ -300,7 +346,8 @@ def _materialise(
     spec = config.stages[name]
     registered = get_stage(spec.fn)
     tmp = temp_dir(out, name, facts["version"])
-    shutil.rmtree(tmp, ignore_errors=True)
+    for leftover in temp_dirs_of(out, name, facts["version"]):  # we hold the version's lock
+        shutil.rmtree(leftover, ignore_errors=True)
     tmp.mkdir(parents=True)
     inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
     lineage = {

@@ -73,7 +73,8 @@ def unwind_on_sigterm() -> None:
 
 
 _slot: int | None = None  # this process's place in its pool (None outside a pool)
-_conn: Connection | None = None  # a worker's pipe to its parent
+# how a job's progress reaches its pool: the pipe of a local worker, a Ray executor's relay
+_reporter: Callable[[int, dict], None] | None = None
 
 
 @dataclass(frozen=True)
@@ -85,8 +86,15 @@ class _Progress:
 def report_progress(n: int = 1, **postfix: Any) -> None:
     """In a worker's job: ``n`` more units done, and what to show beside the count (the
     pool's ``on_progress`` hears both)."""
-    if _conn is not None:
-        _conn.send(_Progress(n, postfix))
+    if _reporter is not None:
+        _reporter(n, postfix)
+
+
+def enter_pool(index: int | None, reporter: Callable[[int, dict], None] | None) -> None:
+    """This process now runs a pool's jobs (``index`` None: no longer): ``in_worker()``
+    holds, progress goes to ``reporter`` (the local pool's pipe, a Ray executor's relay)."""
+    global _slot, _reporter
+    _slot, _reporter = index, reporter
 
 
 def slot() -> int:
@@ -100,8 +108,7 @@ def in_worker() -> bool:
 
 
 def _serve(conn: Connection, threads: int, index: int, preload: tuple[str, ...]) -> None:
-    global _slot, _conn
-    _slot, _conn = index, conn
+    enter_pool(index, lambda n, postfix: conn.send(_Progress(n, postfix)))
     unwind_on_sigterm()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the parent stops us with TERM
     limit_torch_threads(threads)
@@ -214,6 +221,24 @@ class WorkerPool:
         self.close()
 
 
+def _pool_for_pieces(
+    jobs: int,
+    local_size: int,
+    threads: int,
+    preload: tuple[str, ...],
+    on_progress: Callable[..., None],
+) -> WorkerPool:
+    """Where a stage's pieces run: as Ray tasks when this process is one of a Ray executor's
+    (``wtl run --executor ray``: Ray places them on the cluster, each piece with its own CPUs
+    and, where the cluster has GPUs, a GPU), else in up to ``local_size`` local workers."""
+    ray = sys.modules.get("ray")
+    if ray is not None and ray.is_initialized():
+        from pipeline.ray_executor import RayPool, cluster_gpus
+
+        return RayPool(jobs, threads, preload, on_progress, gpus=1 if cluster_gpus() else 0)
+    return WorkerPool(min(local_size, jobs), threads, preload, on_progress)
+
+
 def map_jobs(
     fn: Callable[..., Any],
     jobs: list[tuple],
@@ -225,7 +250,8 @@ def map_jobs(
     twice ``processes`` workers at this process's torch thread count (so the same sums, the
     same results). Twice: 3 seeds on 2 cores in 2 processes take two rounds, the second with
     a core idle; in 3 they share the cores and end together (one-thread processes share a
-    core without the slowdown of a multi-threaded one). ``progress(n, **postfix)`` reaches
+    core without the slowdown of a multi-threaded one). Under the Ray executor every job is a
+    Ray task and Ray places them by their CPUs. ``progress(n, **postfix)`` reaches
     ``on_progress`` from either. The first failure is raised once the jobs already running
     have ended."""
     if processes <= 1 or len(jobs) <= 1:
@@ -237,8 +263,9 @@ def map_jobs(
     results: dict[int, Any] = {}
     failure: BaseException | None = None
     waiting = list(enumerate(jobs))
-    with WorkerPool(
-        min(2 * processes, len(jobs)),
+    with _pool_for_pieces(
+        len(jobs),
+        2 * processes,
         threads,
         preload=(fn.__module__,),  # as the pool starts: the code this process checked
         on_progress=lambda _key, n, **postfix: on_progress(n, **postfix),
