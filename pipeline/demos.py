@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
 from pipeline.lerobot_io import episode_writer
-from pipeline.rollout import image_observations, make_vector_env, rollout_in_batches
+from pipeline.rollout import Episode, image_observations, make_vector_env, rollout_in_batches
 from pipeline.seeds import stream_rng, stream_seed
-from pipeline.suites import Suite
+from pipeline.suites import Suite, get_suite
 from pipeline.tasks import SPLITS, TaskRecord, split_ranges, write_tasks
+from pipeline.workers import map_jobs
 
 MAX_RETRIES = 3  # a failed demonstration is re-recorded from a new reset seed, this often
 RETRY_ENVS = 4
+# demos are recorded in processes of their own (ctx.processes > 1) only from this many
+# episodes: below, a process's start (~10 s of imports) costs more than the second core saves
+SPLIT_MIN_EPISODES = 2000
 
 
 @dataclass
@@ -39,7 +44,9 @@ def record_demonstrations(
     the ``demonstrator`` stream of (seed, task id, k)); its reset seed and the expert's habits
     come from the ``demo`` and ``demo_style`` streams of (seed, task id, k, attempt), attempt
     0 unless a failed demonstration is re-recorded. Episodes are written task by task, splits
-    in order.
+    in order. Every episode depends on its own seeds only, so with ``ctx.processes`` > 1
+    state-space demos are recorded in pieces of whole batches side by side
+    (``workers.map_jobs``), the same episodes.
     """
     if demos_per_task < 2:
         raise ValueError(f"{ctx.stage}.demos_per_task: meta-training needs at least 2 per task")
@@ -48,54 +55,42 @@ def record_demonstrations(
         suite.demonstration_task(t.facts, k, stream_rng("demonstrator", seed, t.task_id, k))
         for t, k in jobs
     ]
+    keys = [(seed, t.task_id, k) for t, k in jobs]
+    width = min(batch_envs, len(jobs))
+    bar = ctx.progress(len(jobs), "demos", unit="ep")
+    # camera episodes are too big to hold all at once: recorded and written batch by batch
+    in_pieces = not images and ctx.processes > 1 and len(jobs) >= SPLIT_MIN_EPISODES
     repo_id = f"wtl/{ctx.stage}"
     features = suite.features(images=images)
     writer = episode_writer(ctx.output, repo_id, suite, features, images)
-    env_kwargs = image_observations(images)
-    envs = make_vector_env(suite.env_id, min(batch_envs, len(jobs)), **env_kwargs)
-    bar = ctx.progress(len(jobs), "demos", unit="ep")
     successes: dict[str, list[bool]] = {split: [] for split in SPLITS}
-    # write batch by batch: image episodes are too big to hold all at once
-    width, retried = envs.num_envs, 0
-    # re-recordings are few: a narrow vector env, so they do not pay for a full batch
-    retry_envs = make_vector_env(suite.env_id, min(RETRY_ENVS, width), **env_kwargs)
+    retried = 0
 
-    def demonstrate(index: list[int], attempt: int) -> list:
-        keys = [(seed, jobs[i][0].task_id, jobs[i][1], attempt) for i in index]
-        styles = [stream_seed("demo_style", *k) for k in keys]
-        return rollout_in_batches(
-            retry_envs if attempt else envs,
-            lambda batch: suite.expert_policy(
-                [env_tasks[index[i]] for i in batch], [styles[i] for i in batch]
-            ),
-            [env_tasks[i] for i in index],
-            [stream_seed("demo", *k) for k in keys],
-            suite.max_steps,
-            info_keys=suite.info_keys,
-        )
-
-    for start in range(0, len(jobs), width):
-        index = list(range(start, min(start + width, len(jobs))))
-        episodes = demonstrate(index, 0)
-        for attempt in range(1, MAX_RETRIES + 1):
-            failed = [j for j, episode in enumerate(episodes) if not episode.success]
-            if not failed:
-                break
-            if attempt == 1:
-                retried += len(failed)
-            for j, episode in zip(
-                failed, demonstrate([index[j] for j in failed], attempt), strict=True
-            ):
-                episodes[j] = episode
+    def write(index: range, episodes: list[Episode]) -> None:
         for i, episode in zip(index, episodes, strict=True):
             record, k = jobs[i]
             record.episodes.append(writer.num_episodes)
             frames = suite.episode_frames(episode, record, k, env_task=env_tasks[i])
             writer.add_episode(frames, record.description)
             successes[record.split].append(episode.success)
-        bar.update(len(index))
-    envs.close()
-    retry_envs.close()
+
+    update = lambda n, **_: bar.update(n)  # noqa: E731
+    if in_pieces:
+        pieces = _pieces(len(jobs), width, 2 * ctx.processes)
+        args = [
+            (suite.env_id, env_tasks[p.start : p.stop], keys[p.start : p.stop], width)
+            for p in pieces
+        ]
+        for piece, (episodes, again) in zip(
+            pieces, map_jobs(_record_piece, args, ctx.processes, update), strict=True
+        ):
+            write(piece, episodes)
+            retried += again
+    else:
+        start = 0
+        for episodes, again in _record(suite.env_id, env_tasks, keys, width, images, update):
+            write(range(start, start + len(episodes)), episodes)  # batch by batch, as recorded
+            start, retried = start + len(episodes), retried + again
     writer.finalize(splits=split_ranges(tasks))
     write_tasks(ctx.output, suite.env_id, tasks, kind="demonstrations")
     rows = [
@@ -109,3 +104,74 @@ def record_demonstrations(
         if successes[split]
     ]
     return DemoRun(rows, retried)
+
+
+def _pieces(n: int, width: int, count: int) -> list[range]:
+    """``n`` episodes in up to ``count`` contiguous pieces of whole batches of ``width``."""
+    batches = -(-n // width)
+    per_piece = -(-batches // max(1, min(count, batches))) * width
+    return [range(start, min(start + per_piece, n)) for start in range(0, n, per_piece)]
+
+
+def _record_piece(
+    env_id: str, env_tasks: list, keys: list[tuple], width: int, progress: Callable[..., None]
+) -> tuple[list[Episode], int]:
+    """A piece's state-space episodes, all of them, and how many failed at first."""
+    episodes, retried = [], 0
+    for batch, again in _record(env_id, env_tasks, keys, width, False, progress):
+        episodes += batch
+        retried += again
+    return episodes, retried
+
+
+def _record(
+    env_id: str,
+    env_tasks: list,
+    keys: list[tuple],
+    width: int,
+    images: bool,
+    progress: Callable[..., None],
+) -> Iterator[tuple[list[Episode], int]]:
+    """The expert's episodes of ``env_tasks`` (``keys``: each one's (seed, task id, k)),
+    batch by batch of ``width``, a failed one re-recorded up to ``MAX_RETRIES`` times; with
+    each batch, how many of it failed at first."""
+    suite = get_suite(env_id)
+    env_kwargs = image_observations(images)
+    envs = make_vector_env(env_id, min(width, len(env_tasks)), **env_kwargs)
+    # re-recordings are few: a narrow vector env, so they do not pay for a full batch
+    retry_envs = make_vector_env(env_id, min(RETRY_ENVS, width), **env_kwargs)
+
+    def demonstrate(index: list[int], attempt: int) -> list[Episode]:
+        attempt_keys = [(*keys[i], attempt) for i in index]
+        styles = [stream_seed("demo_style", *k) for k in attempt_keys]
+        return rollout_in_batches(
+            retry_envs if attempt else envs,
+            lambda batch: suite.expert_policy(
+                [env_tasks[index[i]] for i in batch], [styles[i] for i in batch]
+            ),
+            [env_tasks[i] for i in index],
+            [stream_seed("demo", *k) for k in attempt_keys],
+            suite.max_steps,
+            info_keys=suite.info_keys,
+        )
+
+    try:
+        for start in range(0, len(env_tasks), envs.num_envs):
+            index = list(range(start, min(start + envs.num_envs, len(env_tasks))))
+            episodes = demonstrate(index, 0)
+            failed_first = 0
+            for attempt in range(1, MAX_RETRIES + 1):
+                failed = [j for j, episode in enumerate(episodes) if not episode.success]
+                if not failed:
+                    break
+                if attempt == 1:
+                    failed_first = len(failed)
+                for j, episode in zip(
+                    failed, demonstrate([index[j] for j in failed], attempt), strict=True
+                ):
+                    episodes[j] = episode
+            progress(len(index))
+            yield episodes, failed_first
+    finally:
+        envs.close()
+        retry_envs.close()

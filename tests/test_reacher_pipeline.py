@@ -72,16 +72,21 @@ def test_trials_do_not_depend_on_what_ran_before_in_the_process(smoke_pipeline, 
 
 
 def test_seeds_in_processes_of_their_own_make_the_same_files(smoke_pipeline, tmp_path, monkeypatch):
-    """With ``ctx.processes`` > 1 the trial policy's seeds act, and pi_II's seeds train, in
-    processes of their own: the same files as one after another in one process."""
+    """With ``ctx.processes`` > 1 the demos are recorded in pieces, and the trial policy's
+    seeds act, pi_II's seeds train and every seed's meta-test episodes roll out in processes
+    of their own: the same files as one after another in one process."""
+    from pipeline import demos
     from pipeline.registry import get_stage
     from pipeline.runner import StageContext
-    from pipeline.stages import collect_trials, train_policy
+    from pipeline.stages import collect_trials, meta_test_rollouts, train_policy
 
     monkeypatch.setattr(train_policy, "SPLIT_MIN_STEPS", 1)  # the smoke preset trains 20
     monkeypatch.setattr(collect_trials, "SPLIT_MIN_TRIALS", 1)
+    monkeypatch.setattr(demos, "SPLIT_MIN_EPISODES", 1)
+    monkeypatch.setattr(meta_test_rollouts, "SPLIT_MIN_EPISODES", 1)
     config, _, paths = smoke_pipeline
-    for name in ("reacher_trials", "reacher_wtl"):
+    names = ("reacher_demos", "gripper_demos", "reacher_trials", "reacher_wtl", "reacher_rollouts")
+    for name in names:
         spec = config.stages[name]
         registered = get_stage(spec.fn)
         inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
@@ -94,6 +99,8 @@ def test_seeds_in_processes_of_their_own_make_the_same_files(smoke_pipeline, tmp
         # the card names the version (here "split"), nothing else may differ
         assert made and set(map(str, differ)) <= {"README.md", "meta/wtl_card.json"}, differ
         assert set(ctx.timings) == ({"seed_0", "seed_1"} if name == "reacher_wtl" else set())
+    assert demos._pieces(10, 4, 4) == [range(0, 4), range(4, 8), range(8, 10)]  # whole batches
+    assert demos._pieces(10, 2, 2) == [range(0, 6), range(6, 10)]
 
 
 def test_results_file_and_figure(smoke_pipeline, capsys):

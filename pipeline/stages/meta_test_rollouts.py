@@ -6,12 +6,14 @@ computes the results from this dataset), so rescoring or replotting re-runs no e
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from data_cards import render_card
-from pipeline.checkpoints import load_seeds, resolve_device, seed_paths, snapshot_paths
+from pipeline.checkpoints import resolve_device, seed_paths, snapshot_paths
 from pipeline.episode_bank import load_episode_bank
 from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import (
@@ -28,9 +30,13 @@ from pipeline.rollout import Episode, image_observations, make_vector_env
 from pipeline.suites import get_suite
 from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
 from pipeline.typecheck import Count, Device, Positive
+from pipeline.workers import map_jobs
 from policies.factory import load_policy
 
 FINAL = -1  # `snapshot_step` of the final checkpoints' episodes (the meta-test result)
+# seeds roll out in processes of their own (ctx.processes > 1) only from this many meta-test
+# episodes per seed: below, a process's start (~10 s of imports) costs more than it saves
+SPLIT_MIN_EPISODES = 100
 
 ROLLOUT_FEATURES = {
     name: {"dtype": dtype, "shape": (1,), "names": None}
@@ -140,6 +146,78 @@ def curve_runs(suite, envs, inputs, methods, demos: Demos, seeds, params) -> lis
     return runs
 
 
+@dataclass
+class _Setting:
+    """What every seed's episodes are rolled out in: the suite, the conditioning demos and a
+    vector env of the stage's width."""
+
+    suite: Any
+    bank: Any
+    demos: Demos
+    envs: Any
+    vision: bool
+
+
+def _setting(params: RolloutsParams, inputs: dict, vision: bool) -> _Setting:
+    bank = load_episode_bank(inputs["demos"], extra=("task_id",), images=vision)
+    suite = get_suite(bank.header["env_id"])
+    demos = conditioning_demos(bank, params.split, params.n_tasks)
+    width = min(params.batch_envs, len(demos))
+    envs = make_vector_env(suite.env_id, width, **image_observations(vision))
+    return _Setting(suite, bank, demos, envs, vision)
+
+
+def _seed_runs(
+    params: RolloutsParams,
+    inputs: dict,
+    methods: list[str],
+    seed: int,
+    with_expert: bool,
+    progress: Callable[..., None],
+    setting: _Setting | None = None,
+) -> tuple[list[Run], list[Run]]:
+    """One training seed's meta-test episodes (the expert's too, ``with_expert``) and its
+    learning-curve episodes; each run of Algorithm 2 seeds its own streams, so seeds can run
+    in any order or side by side. In a process of its own (``setting`` None) it sets up its
+    own demos and env."""
+    device = resolve_device(params.device)
+    finals = {
+        name: load_policy(seed_paths(inputs[name])[seed], method(name).policy_type, device)
+        for name in methods
+    }
+    own = setting is None
+    if own:
+        setting = _setting(params, inputs, vision=False)  # split only without camera views
+    try:
+        demos = setting.demos
+        result = run_meta_test(
+            setting.suite,
+            setting.envs,
+            demos,
+            finals,
+            protocol_seeds(params.seed, demos.task_ids, seed),
+            include_expert=with_expert,
+            on_batch=progress,
+        )
+        runs = (
+            [Run(-1, "expert", FINAL, result.episodes.pop("expert"), demos)] if with_expert else []
+        )
+        runs += result_runs(seed, result, demos)
+        curves = curve_runs(setting.suite, setting.envs, inputs, methods, demos, [seed], params)
+    finally:
+        if own:
+            setting.envs.close()
+    return runs, curves
+
+
+def _uses_images(inputs: dict, methods: list[str]) -> bool:
+    return any(
+        load_policy(path, method(name).policy_type, "cpu").config.uses_images
+        for name in methods
+        for path in list(seed_paths(inputs[name]).values())[:1]
+    )
+
+
 @stage(
     "meta_test_rollouts",
     params=RolloutsParams,
@@ -148,38 +226,31 @@ def curve_runs(suite, envs, inputs, methods, demos: Demos, seeds, params) -> lis
     optional_inputs=POLICY_METHODS,
 )
 def meta_test_rollouts(params: RolloutsParams, ctx) -> None:
+    """Every seed's episodes (here one after another, or side by side in processes of their
+    own with ``ctx.processes`` > 1: the same episodes), written in one dataset."""
     methods = evaluated_methods(ctx.inputs)
     seeds = common_seeds(ctx.inputs, methods)
-    finals = {s: {} for s in seeds}
-    for name in methods:
-        loaded = load_seeds(ctx.inputs[name], method(name).policy_type, params.device)
-        for seed, policy in loaded.items():
-            finals[seed][name] = policy
-    vision = any(p.config.uses_images for f in finals.values() for p in f.values())
-    bank = load_episode_bank(ctx.inputs["demos"], extra=("task_id",), images=vision)
-    suite = get_suite(bank.header["env_id"])
-    demos = conditioning_demos(bank, params.split, params.n_tasks)
-    envs = make_vector_env(
-        suite.env_id, min(params.batch_envs, len(demos)), **image_observations(vision)
-    )
+    setting = _setting(params, ctx.inputs, _uses_images(ctx.inputs, methods))
+    demos = setting.demos
     bar = ctx.progress(len(demos) * (1 + len(methods) * len(seeds)), "meta-test", unit="ep")
-    runs = []
-    for i, seed in enumerate(seeds):
-        result = run_meta_test(
-            suite,
-            envs,
-            demos,
-            finals[seed],
-            protocol_seeds(params.seed, demos.task_ids, seed),
-            include_expert=(i == 0),
-            on_batch=bar.update,
-        )
-        if i == 0:
-            runs.append(Run(-1, "expert", FINAL, result.episodes.pop("expert"), demos))
-        runs += result_runs(seed, result, demos)
-    runs += curve_runs(suite, envs, ctx.inputs, methods, demos, seeds, params)
-    envs.close()
-    write_rollouts(ctx, suite, bank, demos, runs, vision, params.split)
+    episodes_per_seed = len(demos) * (1 + len(methods))
+    split = (
+        not setting.vision  # camera episodes: too big to send between processes
+        and ctx.processes > 1
+        and len(seeds) > 1
+        and episodes_per_seed >= SPLIT_MIN_EPISODES
+    )
+    jobs = [(params, ctx.inputs, methods, seed, i == 0) for i, seed in enumerate(seeds)]
+    try:
+        if split:
+            pieces = map_jobs(_seed_runs, jobs, ctx.processes, lambda n, **_: bar.update(n))
+        else:
+            pieces = [_seed_runs(*job, bar.update, setting) for job in jobs]
+    finally:
+        setting.envs.close()
+    runs = [run for finals, _ in pieces for run in finals]  # the expert, then seed by seed
+    runs += [run for _, curves in pieces for run in curves]
+    write_rollouts(ctx, setting.suite, setting.bank, demos, runs, setting.vision, params.split)
 
 
 def write_rollouts(ctx, suite, bank, demos: Demos, runs: list[Run], vision: bool, split) -> None:

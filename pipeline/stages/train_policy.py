@@ -19,6 +19,7 @@ import numpy as np
 import torch
 
 from pipeline.checkpoints import resolve_device
+from pipeline.data_parallel import SINGLE_PROCESS, DataParallel, launch
 from pipeline.episode_bank import EpisodeBank, load_episode_bank
 from pipeline.meta_batches import ImitationSampler, RetrialSampler
 from pipeline.methods import method, trained_by
@@ -63,6 +64,9 @@ class TrainParams:
     target_steps: Count = 0  # imitation steps per target demo (0: the policy's subsample U)
     log_every: Positive = 50
     device: Device = "auto"  # auto: cuda when present, else cpu
+    # processes per seed under accelerate launch (DDP: each takes batch_tasks / N of a
+    # step's tasks; the global batch, lr and seeds are the same for any N: data_parallel.py)
+    data_parallel: Positive = 1
     policy_config: dict[str, Any] = field(default_factory=dict)  # e.g. {head: mdn}
 
     def __post_init__(self) -> None:
@@ -78,6 +82,12 @@ class TrainParams:
             raise FieldError(f"policy_config.{err.key}", err.message) from None
         except ValueError as err:
             raise FieldError("policy_config", str(err)) from None
+        if self.batch_tasks % self.data_parallel:
+            raise FieldError(
+                "data_parallel",
+                f"{self.data_parallel} processes cannot split batch_tasks {self.batch_tasks} "
+                "evenly (the global batch stays batch_tasks)",
+            )
 
 
 @dataclass
@@ -187,6 +197,12 @@ def _train_seed_loading(load, params, inputs, bounds, output, seed, progress) ->
     return train_seed(params, _loaded[key], bounds, output, seed, progress)
 
 
+def _train_seed_data_parallel(load, params, inputs, bounds, output, seed, parallel) -> dict:
+    """``train_seed`` in one of ``accelerate launch``'s processes."""
+    data = load(params, inputs)
+    return train_seed(params, data, bounds, output, seed, lambda n, **_: None, parallel)
+
+
 def train_seed(
     params: TrainParams,
     data: TrainingData,
@@ -194,11 +210,13 @@ def train_seed(
     output: Path,
     seed: int,
     progress: Callable[..., None],
+    parallel: DataParallel = SINGLE_PROCESS,
 ) -> dict:
     """One training seed, from its own seeded generators (so seeds can train in any order or
     side by side): ``seed_<s>/`` with the final checkpoint, snapshots and the loss log.
-    Returns its final loss and timing."""
-    device = resolve_device(params.device)
+    ``parallel``: this process's share of each step (data_parallel.py). Returns its final
+    loss and timing."""
+    device = parallel.device or resolve_device(params.device)
     torch.manual_seed(small_seed("training", seed))
     rng = stream_rng("training", seed)
     policy = make_policy(
@@ -211,6 +229,7 @@ def train_seed(
         **{**bounds, **params.policy_config},
     )
     sampler = data.make_sampler(policy.config, seed)
+    model = parallel.wrap(policy)  # what computes the loss (DDP-wrapped under accelerate)
     optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
     schedule = (
         torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, params.steps)
@@ -218,19 +237,20 @@ def train_seed(
         else None
     )
     out = seed_dir(output, seed)
-    out.mkdir(parents=True)
+    if parallel.is_main:
+        out.mkdir(parents=True)
     keep = set(snapshot_steps(params.steps, params.snapshots))
     log_rows, started, window = [], time.perf_counter(), []
     for step in range(1, params.steps + 1):
-        batch = to_tensors(sampler.sample(params.batch_tasks, rng), device)
-        loss, logged = policy(batch)  # logged["loss"]: a float, as LeRobot's policies log
+        batch = to_tensors(parallel.shard(sampler.sample(params.batch_tasks, rng)), device)
+        loss, logged = model(batch)  # logged["loss"]: a float, as LeRobot's policies log
         optimizer.zero_grad()
         loss.backward()
         torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
         optimizer.step()
         if schedule is not None:
             schedule.step()
-        window.append(logged["loss"])  # (a second float(loss) would sync a GPU again)
+        window.append(parallel.mean(logged["loss"]))  # (float(loss) would sync a GPU again)
         postfix = {}
         if step % params.log_every == 0 or step == params.steps:
             elapsed = time.perf_counter() - started
@@ -242,26 +262,32 @@ def train_seed(
                 "steps_s": f"{step / elapsed:.0f}",
             }
             window = []
-        if step in keep and step != params.steps:
+        if parallel.is_main and step in keep and step != params.steps:
             policy.save_pretrained(out / "snapshots" / f"step_{step:07d}")
         progress(1, **postfix)
-    policy.save_pretrained(out)
-    if params.steps in keep:
-        policy.save_pretrained(out / "snapshots" / f"step_{params.steps:07d}")
-    with open(out / "train_log.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(log_rows[0]))
-        writer.writeheader()
-        writer.writerows(log_rows)
     wall = time.perf_counter() - started
+    if parallel.is_main:
+        _save_seed(policy, out, params.steps in keep, params.steps, log_rows)
     return {
         "final_loss": log_rows[-1]["loss"],
         "timing": {"wall_s": round(wall, 3), "steps_per_s": round(params.steps / wall, 1)},
     }
 
 
+def _save_seed(policy, out: Path, snapshot: bool, steps: int, log_rows: list[dict]) -> None:
+    policy.save_pretrained(out)
+    if snapshot:
+        policy.save_pretrained(out / "snapshots" / f"step_{steps:07d}")
+    with open(out / "train_log.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(log_rows[0]))
+        writer.writeheader()
+        writer.writerows(log_rows)
+
+
 def train(params: TrainParams, ctx, load: Callable[[TrainParams, dict], TrainingData]) -> None:
-    """Every seed of ``params.seeds``: here one after another, or in up to ``ctx.processes``
-    processes side by side (each seed's result is the same either way)."""
+    """Every seed of ``params.seeds``: here one after another, or side by side in up to twice
+    ``ctx.processes`` processes (each seed's result is the same either way); with
+    ``data_parallel`` N > 1, each seed in turn in N processes under accelerate launch."""
     bar = ctx.progress(params.steps * len(params.seeds), f"{params.policy} train", unit="step")
 
     def progress(n: int, **postfix) -> None:
@@ -270,11 +296,19 @@ def train(params: TrainParams, ctx, load: Callable[[TrainParams, dict], Training
             bar.set_postfix(**postfix)
 
     split = ctx.processes > 1 and len(params.seeds) > 1 and params.steps >= SPLIT_MIN_STEPS
-    data = None if split else load(params, ctx.inputs)
+    whole = not split and params.data_parallel == 1  # every seed here, in this process
+    data = load(params, ctx.inputs) if whole else None
     header = data.bank.header if data else read_tasks(ctx.inputs["demos"])[0]
     bounds = action_bounds(header["env_id"])  # the same for every seed: read the env once
-    if data is not None:
+    if whole:
         results = [train_seed(params, data, bounds, ctx.output, s, progress) for s in params.seeds]
+    elif params.data_parallel > 1:
+        results, device = [], resolve_device(params.device)
+        for s in params.seeds:
+            args = (load, params, ctx.inputs, bounds, ctx.output, s)
+            n, name = params.data_parallel, f"{ctx.stage} seed {s}"
+            results.append(launch(_train_seed_data_parallel, args, n, device, ctx.output, name))
+            progress(params.steps, seed=s)
     else:
         jobs = [(load, params, ctx.inputs, bounds, ctx.output, s) for s in params.seeds]
         results = map_jobs(_train_seed_loading, jobs, ctx.processes, progress)
