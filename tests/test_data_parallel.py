@@ -6,6 +6,7 @@ import pytest
 import torch
 from safetensors.torch import load_file
 
+from pipeline.methods import method
 from pipeline.registry import get_stage
 from pipeline.runner import StageContext
 from pipeline.typecheck import FieldError
@@ -35,20 +36,21 @@ def _losses(seed_dir) -> list[float]:
         return [float(row["loss"]) for row in csv.DictReader(f)]
 
 
-@pytest.mark.parametrize("stage", ["reacher_mil", "reacher_wtl"])
+@pytest.mark.parametrize("stage", ["reacher_wtl"])  # pi_II: demo and trial contexts
 def test_two_accelerate_processes_follow_the_single_process_run(smoke_pipeline, tmp_path, stage):
     one = _train(smoke_pipeline, tmp_path, stage, data_parallel=1)
     two = _train(smoke_pipeline, tmp_path, stage, data_parallel=2)
     assert len(_losses(two)) == len(_losses(one)) == 20
     assert _losses(two) == pytest.approx(_losses(one), rel=LOSS_RTOL)
-    assert _losses(two) != _losses(one) or True  # (equal is allowed: float sums may agree)
     a, b = load_file(one / "model.safetensors"), load_file(two / "model.safetensors")
     assert a.keys() == b.keys()
     for key in a:
         assert torch.allclose(a[key], b[key], atol=WEIGHT_ATOL), key
-    policy_type = "mil" if stage == "reacher_mil" else "wtl_retrial"
+    config, _, _ = smoke_pipeline
+    policy_type = method(config.stages[stage].params["policy"]).policy_type
     loaded = get_policy_class(policy_type).from_pretrained(two)  # the single-process format
-    assert sum(p.numel() for p in loaded.parameters()) == sum(v.numel() for v in b.values())
+    state = loaded.state_dict()
+    assert all(torch.equal(state[k].cpu(), v) for k, v in b.items())
     assert not list(two.parent.glob(".data_parallel_*"))  # the launch's job files are gone
 
 

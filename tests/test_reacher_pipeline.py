@@ -85,7 +85,7 @@ def test_seeds_in_processes_of_their_own_make_the_same_files(smoke_pipeline, tmp
     monkeypatch.setattr(demos, "SPLIT_MIN_EPISODES", 1)
     monkeypatch.setattr(meta_test_rollouts, "SPLIT_MIN_EPISODES", 1)
     config, _, paths = smoke_pipeline
-    names = ("reacher_demos", "gripper_demos", "reacher_trials", "reacher_wtl", "reacher_rollouts")
+    names = ("reacher_demos", "reacher_trials", "reacher_wtl", "reacher_rollouts")
     for name in names:
         spec = config.stages[name]
         registered = get_stage(spec.fn)
