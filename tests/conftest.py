@@ -39,6 +39,27 @@ def smoke_pipeline(tmp_path_factory):
     return config, out, paths
 
 
+def remake_stage(smoke_pipeline, name: str, output: Path, processes: int = 2) -> dict:
+    """Run the smoke pipeline's stage ``name`` again into ``output`` with ``processes`` (so
+    its pieces may go to processes of their own), check it made the files the pipeline's
+    run made (but the card, which names the version), and return its timings."""
+    from pipeline.lineage import read_lineage
+    from pipeline.registry import get_stage
+    from pipeline.runner import StageContext
+
+    config, _, paths = smoke_pipeline
+    spec = config.stages[name]
+    registered = get_stage(spec.fn)
+    inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
+    output.mkdir()
+    ctx = StageContext(name, "again", output, inputs, read_lineage(paths[name]), True, processes)
+    registered.fn(registered.params_type(**spec.params), ctx)
+    made = [p.relative_to(output) for p in output.rglob("*") if p.is_file()]
+    differ = [f for f in made if (output / f).read_bytes() != (paths[name] / f).read_bytes()]
+    assert made and set(map(str, differ)) <= {"README.md", "meta/wtl_card.json"}, (name, differ)
+    return ctx.timings
+
+
 def free_port() -> int:
     """A TCP port free on loopback now (for servers tests start)."""
     with socket.socket() as s:

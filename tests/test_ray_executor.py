@@ -10,8 +10,9 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import remake_stage
 
-from pipeline.lineage import TMP_PREFIX, is_complete, read_lineage
+from pipeline.lineage import TMP_PREFIX, is_complete
 from pipeline.runner import run, stage_versions
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -60,8 +61,6 @@ def test_a_stages_pieces_run_as_ray_tasks_and_make_the_same_files(
     """Inside a Ray task (here: a process connected to Ray) map_jobs hands pi_I's seeds'
     trials and pi_II's seeds to Ray: the same files as one process makes."""
     from pipeline import workers
-    from pipeline.registry import get_stage
-    from pipeline.runner import StageContext
     from pipeline.stages import collect_trials, train_policy
 
     monkeypatch.setattr(train_policy, "SPLIT_MIN_STEPS", 1)
@@ -71,22 +70,9 @@ def test_a_stages_pieces_run_as_ray_tasks_and_make_the_same_files(
     monkeypatch.setattr(
         workers, "_pool_for_pieces", lambda *a, **k: pools.append(real(*a, **k)) or pools[-1]
     )
-    config, _, paths = smoke_pipeline
-    heard = []
-    for name in ("reacher_trials", "reacher_wtl"):
-        spec = config.stages[name]
-        registered = get_stage(spec.fn)
-        inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
-        output = tmp_path / name
-        output.mkdir()
-        ctx = StageContext(name, "ray", output, inputs, read_lineage(paths[name]), True, 2)
-        registered.fn(registered.params_type(**spec.params), ctx)
-        made = _data_files(output)
-        expected = _data_files(paths[name])
-        differ = {f for f in made if made[f] != expected.get(f)}
-        assert made and made.keys() <= expected.keys()  # the runner adds the lineage
-        assert differ <= {"README.md", "meta/wtl_card.json"}, differ  # the card names "ray"
-        heard.append(ctx.timings)
+    heard = [
+        remake_stage(smoke_pipeline, n, tmp_path / n) for n in ("reacher_trials", "reacher_wtl")
+    ]
     assert [type(p).__name__ for p in pools] == ["RayPool", "RayPool"]
     assert set(heard[1]) == {"seed_0", "seed_1"}
 

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from conftest import remake_stage
 
 from pipeline.cli import main
 from pipeline.episode_bank import load_episode_bank
@@ -76,29 +77,15 @@ def test_seeds_in_processes_of_their_own_make_the_same_files(smoke_pipeline, tmp
     seeds act, pi_II's seeds train and every seed's meta-test episodes roll out in processes
     of their own: the same files as one after another in one process."""
     from pipeline import demos
-    from pipeline.registry import get_stage
-    from pipeline.runner import StageContext
     from pipeline.stages import collect_trials, meta_test_rollouts, train_policy
 
     monkeypatch.setattr(train_policy, "SPLIT_MIN_STEPS", 1)  # the smoke preset trains 20
     monkeypatch.setattr(collect_trials, "SPLIT_MIN_TRIALS", 1)
     monkeypatch.setattr(demos, "SPLIT_MIN_EPISODES", 1)
     monkeypatch.setattr(meta_test_rollouts, "SPLIT_MIN_EPISODES", 1)
-    config, _, paths = smoke_pipeline
-    names = ("reacher_demos", "reacher_trials", "reacher_wtl", "reacher_rollouts")
-    for name in names:
-        spec = config.stages[name]
-        registered = get_stage(spec.fn)
-        inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
-        output = tmp_path / name
-        output.mkdir()
-        ctx = StageContext(name, "split", output, inputs, read_lineage(paths[name]), True, 2)
-        registered.fn(registered.params_type(**spec.params), ctx)
-        made = [p.relative_to(output) for p in output.rglob("*") if p.is_file()]
-        differ = [f for f in made if (output / f).read_bytes() != (paths[name] / f).read_bytes()]
-        # the card names the version (here "split"), nothing else may differ
-        assert made and set(map(str, differ)) <= {"README.md", "meta/wtl_card.json"}, differ
-        assert set(ctx.timings) == ({"seed_0", "seed_1"} if name == "reacher_wtl" else set())
+    for name in ("reacher_demos", "reacher_trials", "reacher_wtl", "reacher_rollouts"):
+        timings = remake_stage(smoke_pipeline, name, tmp_path / name)
+        assert set(timings) == ({"seed_0", "seed_1"} if name == "reacher_wtl" else set())
     assert demos._pieces(10, 4, 4) == [range(0, 4), range(4, 8), range(8, 10)]  # whole batches
     assert demos._pieces(10, 2, 2) == [range(0, 6), range(6, 10)]
 
