@@ -12,9 +12,8 @@ from __future__ import annotations
 
 import csv
 import json
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Annotated
 
@@ -26,6 +25,7 @@ from pipeline.seeds import small_seed, stream_seed
 from pipeline.suites import get_suite
 from pipeline.tasks import Split, read_tasks
 from pipeline.typecheck import Count, Distinct, NonEmpty, Positive, Seeds
+from pipeline.workers import map_jobs
 
 RUNS_FILE = "bc_sac_runs.json"
 
@@ -42,7 +42,8 @@ class FinetuneSACParams(SACSettings):
     bc_seeds: Seeds = field(default_factory=lambda: [0])
     agents_per_task: Positive = 1  # SAC agents per task and BC seed (the paper: 4)
     eval_episodes: Positive = 10  # held-out episodes of the task measured after each budget
-    workers: Positive = 2  # agents trained in parallel processes (one torch thread each)
+    # agents train side by side in up to 2 x workers processes (one torch thread each)
+    workers: Positive = 2
     seed: Count = 0
 
 
@@ -85,10 +86,11 @@ def finetune_sac(params: FinetuneSACParams, ctx) -> None:
         for agent in range(params.agents_per_task)
     ]
     bar = ctx.progress(len(jobs), "BC + SAC agents", unit="agent")
-    runs = []
-    for run in _map(_finetune_job, jobs, params.workers):
-        runs.append(run)
-        bar.update(1)
+    # each agent is seeded on its own: in this process, side by side in up to twice
+    # `workers` processes, or as Ray tasks under `--executor ray` (workers.map_jobs)
+    runs = map_jobs(
+        _finetune_job, [(job,) for job in jobs], params.workers, lambda n, **_: bar.update(n)
+    )
 
     (ctx.output / "meta").mkdir(parents=True, exist_ok=True)
     body = {
@@ -118,16 +120,7 @@ def task_subset(tasks: list, suite, n_tasks: int) -> list:
     return sorted(picked, key=lambda t: t.task_id)
 
 
-def _map(fn, jobs: list[dict], workers: int):
-    """``fn`` over ``jobs``, in order: in this process for ``workers`` <= 1, else in a pool."""
-    if workers <= 1:
-        yield from map(fn, jobs)
-        return
-    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-        yield from pool.map(fn, jobs)
-
-
-def _finetune_job(job: dict) -> dict:
+def _finetune_job(job: dict, progress: Callable[..., None]) -> dict:
     import torch
 
     from policies.factory import load_policy
@@ -144,6 +137,7 @@ def _finetune_job(job: dict) -> dict:
         job["seed"],
         SACSettings(**job["settings"]),
     )
+    progress(1)
     return {"key": job["key"], **out}
 
 
