@@ -86,16 +86,20 @@ def _wait_for(predicate, timeout_s: float, what: str):
     return found
 
 
-def test_a_ray_worker_killed_during_the_trials_stage_is_retried(smoke_pipeline, tmp_path):
-    """`wtl run --executor ray` as a user runs it; the trials stage's worker is killed
-    (SIGKILL) while it writes: Ray runs the stage again, and nothing looked finished before."""
+def test_a_ray_worker_killed_during_the_trials_stage_is_retried(
+    ray_cluster, smoke_pipeline, tmp_path
+):
+    """`wtl run --executor ray --ray-address` (the running cluster) as a user runs it; the
+    trials stage's worker is killed (SIGKILL) while it writes: Ray runs the stage again, and
+    nothing looked finished before."""
     config, out, paths = smoke_pipeline
+    address = ray_cluster.get_runtime_context().gcs_address
     for name in ("reacher_demos", "reacher_wtl_trial"):  # the trials stage's inputs, made
         shutil.copytree(paths[name], tmp_path / name / paths[name].name)
     stage_root = tmp_path / "reacher_trials"
     command = [
         sys.executable, "-m", "pipeline", "run", "reacher_trials", "--preset", "smoke",
-        "--out", str(tmp_path), "--executor", "ray", "-j", "1", "--quiet",
+        "--out", str(tmp_path), "--executor", "ray", "--ray-address", address, "--quiet",
     ]  # fmt: skip
     proc = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:

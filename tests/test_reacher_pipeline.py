@@ -73,17 +73,17 @@ def test_trials_do_not_depend_on_what_ran_before_in_the_process(smoke_pipeline, 
 
 
 def test_seeds_in_processes_of_their_own_make_the_same_files(smoke_pipeline, tmp_path, monkeypatch):
-    """With ``ctx.processes`` > 1 the demos are recorded in pieces, and the trial policy's
-    seeds act, pi_II's seeds train and every seed's meta-test episodes roll out in processes
-    of their own: the same files as one after another in one process."""
+    """With ``ctx.processes`` > 1 the demos are recorded in pieces, and pi_II's seeds train
+    and every seed's meta-test episodes roll out in processes of their own: the same files
+    as one after another in one process."""
     from pipeline import demos
-    from pipeline.stages import collect_trials, meta_test_rollouts, train_policy
+    from pipeline.stages import meta_test_rollouts, train_policy
 
     monkeypatch.setattr(train_policy, "SPLIT_MIN_STEPS", 1)  # the smoke preset trains 20
-    monkeypatch.setattr(collect_trials, "SPLIT_MIN_TRIALS", 1)
     monkeypatch.setattr(demos, "SPLIT_MIN_EPISODES", 1)
     monkeypatch.setattr(meta_test_rollouts, "SPLIT_MIN_EPISODES", 1)
-    for name in ("reacher_demos", "reacher_trials", "reacher_wtl", "reacher_rollouts"):
+    # (pi_I's seeds' trials in pieces: tests/test_ray_executor.py, as Ray tasks)
+    for name in ("reacher_demos", "reacher_wtl", "reacher_rollouts"):
         timings = remake_stage(smoke_pipeline, name, tmp_path / name)
         assert set(timings) == ({"seed_0", "seed_1"} if name == "reacher_wtl" else set())
     assert demos._pieces(10, 4, 4) == [range(0, 4), range(4, 8), range(8, 10)]  # whole batches
