@@ -2,16 +2,19 @@
 
 Entity paths follow lerobot-dataset-viz for the features both show (``action``, ``state``,
 ``next.reward``, ``next.done``, ``next.success``, camera keys; timelines ``frame_index`` and
-``timestamp``), so a researcher sees the same names in either tool. We add ``scene`` (a
-top-down sketch of the state when a dataset has no camera), ``episode`` (what the episode is,
-as text) and a blueprint in every recording, so it opens laid out.
+``timestamp``, here seconds from the episode's start), so a researcher sees the same names in
+either tool. We add ``scene`` (a top-down sketch of the state when a dataset has no camera),
+``scene_3d`` (for suites with a MuJoCo scene in ``pipeline.scene_3d``: every body posed from the
+stored state, drawn with the scene's geometry), ``episode`` (what the episode is, as text) and
+a blueprint in every recording, so it opens laid out.
 
 - ``episode_recording``: any episode of any of our datasets.
 - ``task_recording``: for an evaluation-rollouts dataset, a task's demonstration, trial (pi_I)
   and re-trial (pi_II) side by side on one timeline, under ``demo/``, ``trial/``, ``retrial/``.
 - ``matrix_recording``: the failure-analysis outcome matrix (Phase I outcome x Phase II
-  outcome, paper Table 3) as a table whose counts link to ``cells/<phase I>__<phase II>``,
-  where that cell's trial and re-trial episodes are; also as a tensor. Labels are the
+  outcome, paper Table 3) as a labelled table whose counts link to
+  ``cells/<phase I>__<phase II>``, and as a labelled grid; each cell's tab shows its task list
+  and a grid of its trial / re-trial pairs, one small view per episode. Labels are the
   dataset's ``outcome`` column when it has one (named by its suite), else success / failure.
 """
 
@@ -26,6 +29,7 @@ import numpy as np
 
 from pipeline.episode_bank import EpisodeBank, load_episode_bank
 from pipeline.lineage import read_lineage
+from pipeline.scene_3d import SCENES, log_geometry, log_poses, scene_for
 from pipeline.suites import get_suite
 
 FALLBACK_LABELS = ("failure", "success")
@@ -110,8 +114,16 @@ class DatasetView:
             return labels[int(self.value("outcome", episode))]
         return FALLBACK_LABELS[int(bool(self.bank.success[episode]))]
 
+    def task(self, episode: int):
+        """The episode's task record, or None for a dataset without task ids."""
+        return self.tasks.get(int(self.value("task_id", episode))) if self.has("task_id") else None
+
+    @property
+    def has_scene_3d(self) -> bool:
+        return self.suite.name in SCENES
+
     def describe(self, episode: int) -> str:
-        task = self.tasks.get(int(self.value("task_id", episode))) if self.has("task_id") else None
+        task = self.task(episode)
         lines = [f"**episode {episode}** of `{self.root}`"]
         if task is not None:
             lines += [
@@ -158,6 +170,10 @@ def log_episode(rec, view: DatasetView, episode: int, prefix: str = "") -> None:
     steps, path = view.steps(episode), (lambda name: f"{prefix}{name}")
     images = _images(view, episode)
     sketch = view.suite.scene_sketch(steps["observation.state"])
+    task = view.task(episode)
+    scene = scene_for(view.suite.name, task.facts, steps["observation.state"]) if task else None
+    if scene is not None:
+        log_geometry(rec, scene, prefix)
     rec.log(
         path("episode"),
         rr.TextDocument(view.describe(episode), media_type=rr.MediaType.MARKDOWN),
@@ -166,7 +182,11 @@ def log_episode(rec, view: DatasetView, episode: int, prefix: str = "") -> None:
     fps = view.info["fps"]
     for t in range(view.length(episode)):
         rec.set_time("frame_index", sequence=t)
-        rec.set_time("timestamp", timestamp=t / fps)  # LeRobot's timestamp: frame_index / fps
+        # LeRobot's timestamp (frame_index / fps): a duration from the episode's start, not a
+        # date (a `timestamp=` time would read as 1970-01-01)
+        rec.set_time("timestamp", duration=t / fps)
+        if scene is not None:
+            log_poses(rec, scene, t, prefix)
         for key, frames in images.items():
             rec.log(path(key), rr.Image(frames[t]))
         rec.log(path("action"), rr.Scalars(steps["action"][t]))
@@ -182,15 +202,38 @@ def log_episode(rec, view: DatasetView, episode: int, prefix: str = "") -> None:
             )
 
 
+# the 3-D views look at the table as the gripper suite's scene camera does (its MJCF)
+EYE = {"position": (0.0, -0.78, 0.62), "look_target": (0.0, 0.0, 0.0), "eye_up": (0.0, 0.0, 1.0)}
+
+
+def _scene_views(view: DatasetView, prefix: str, title: str) -> list:
+    """The episode's pictures: the 3-D scene where the suite has one, then the camera frames
+    (vision datasets) or else the top-down sketch."""
+    import rerun.blueprint as rrb
+
+    views = []
+    if view.has_scene_3d:
+        views.append(
+            rrb.Spatial3DView(
+                origin=f"{prefix}scene_3d",
+                name=f"{title}: scene (3-D)",
+                eye_controls=rrb.EyeControls3D(**EYE),
+                line_grid=False,
+            )
+        )
+    cameras = [
+        rrb.Spatial2DView(origin=f"{prefix}{k}", name=f"{title}: camera") for k in view.camera_keys
+    ]
+    return views + (
+        cameras or [rrb.Spatial2DView(origin=f"{prefix}scene", name=f"{title}: scene (top-down)")]
+    )
+
+
 def _episode_views(view: DatasetView, prefix: str, title: str):
     import rerun as rr
     import rerun.blueprint as rrb
 
-    picture = [
-        rrb.Spatial2DView(origin=f"{prefix}{k}", name=f"{title}: camera") for k in view.camera_keys
-    ]
-    if not picture:
-        picture = [rrb.Spatial2DView(origin=f"{prefix}scene", name=f"{title}: scene (top-down)")]
+    picture = _scene_views(view, prefix, title)
     action = rrb.TimeSeriesView(
         origin=f"{prefix}action",
         name=f"{title}: action",
@@ -201,7 +244,9 @@ def _episode_views(view: DatasetView, prefix: str, title: str):
         contents=[f"/{prefix}{k}" for k in SCALARS],
         name=f"{title}: reward, done, success",
     )
-    text = rrb.TextDocumentView(origin=f"{prefix}episode", name=f"{title}: episode")
+    text = rrb.TextDocumentView(
+        origin=f"{prefix}episode", contents="$origin", name=f"{title}: episode"
+    )
     shares = [3] * len(picture) + [2, 2, 1]
     return rrb.Vertical(*picture, action, signals, text, row_shares=shares)
 
@@ -286,7 +331,7 @@ def task_recording(view: DatasetView, task_id: int, rec, seed: int | None = None
     rec.send_blueprint(
         rrb.Blueprint(
             rrb.Vertical(
-                rrb.TextDocumentView(origin="task", name="task"),
+                rrb.TextDocumentView(origin="task", contents="$origin", name="task"),
                 rrb.Horizontal(*columns),
                 row_shares=[1, 8],
             )
@@ -312,13 +357,8 @@ def cell_path(phase_one: str, phase_two: str) -> str:
     return f"cells/{phase_one}__{phase_two}"
 
 
-def matrix_recording(view: DatasetView, rec, episodes_per_cell: int = 20) -> np.ndarray:
-    """The outcome matrix, each cell linking to (up to ``episodes_per_cell``) of its episodes."""
-    import rerun as rr
-    import rerun.blueprint as rrb
-
-    labels, counts, cells = outcome_matrix(view)
-    header = "| Phase I \\ Phase II | " + " | ".join(labels) + " |"
+def _matrix_table(labels: tuple[str, ...], counts: np.ndarray) -> str:
+    header = "| trial (Phase I) \\ re-trial (Phase II) | " + " | ".join(labels) + " |"
     lines = [header, "|" + "---|" * (len(labels) + 1)]
     for i, a in enumerate(labels):
         row = [
@@ -326,55 +366,125 @@ def matrix_recording(view: DatasetView, rec, episodes_per_cell: int = 20) -> np.
             for j, b in enumerate(labels)
         ]
         lines.append(f"| **{a}** | " + " | ".join(row) + " |")
-    table = (
+    return (
         f"## WTL outcome matrix ({int(counts.sum())} trial / re-trial pairs)\n\n"
         + "\n".join(lines)
-        + "\n\nClick a count to select that cell's episodes."
+        + "\n\nRows: the trial's outcome; columns: the re-trial's. Click a count to select "
+        "that cell's episodes; each cell's tab on the right plays them."
     )
+
+
+def _log_matrix_grid(rec, labels: tuple[str, ...], counts: np.ndarray) -> None:
+    """The counts as a labelled grid (rows: Phase I, columns: Phase II), darker = more."""
+    import rerun as rr
+
+    n, size = len(labels), 100.0
+    centers, labels_in, colors = [], [], []
+    peak = max(int(counts.max()), 1)
+    for i, a in enumerate(labels):
+        for j, b in enumerate(labels):
+            centers.append(((j + 0.5) * size, (i + 0.5) * size))
+            labels_in.append(f"{counts[i, j]}")
+            shade = int(235 - 175 * counts[i, j] / peak)
+            colors.append((shade, shade, 255))
     rec.log(
-        "outcome_matrix/table",
-        rr.TextDocument(table, media_type=rr.MediaType.MARKDOWN),
+        "outcome_matrix/grid/cells",
+        rr.Boxes2D(
+            centers=centers,
+            half_sizes=[(size / 2 - 2, size / 2 - 2)] * (n * n),
+            labels=labels_in,
+            colors=colors,
+            show_labels=True,
+        ),
         static=True,
     )
+    headers = [(-size / 2, (i + 0.5) * size) for i in range(n)]
+    headers += [((j + 0.5) * size, -size / 4) for j in range(n)]
+    rec.log(
+        "outcome_matrix/grid/headers",
+        rr.Points2D(
+            headers,
+            radii=0.5,
+            labels=[f"trial: {a}" for a in labels] + [f"re-trial: {b}" for b in labels],
+            show_labels=True,
+        ),
+        static=True,
+    )
+
+
+def _cell_listing(view: DatasetView, a: str, b: str, pairs: list, shown: int) -> str:
+    listing = [
+        f"## trial {a}, re-trial {b}: {len(pairs)} pairs"
+        + (f" (the first {shown} shown)" if shown < len(pairs) else ""),
+        "| task | group | seed |",
+        "|---|---|---|",
+    ]
+    for _trial, retrial in pairs:
+        task = view.tasks[int(view.value("task_id", retrial))]
+        listing.append(
+            f"| {task.task_id} | {view.suite.group_of(task.facts)} | "
+            f"{int(view.value('policy_seed', retrial))} |"
+        )
+    return "\n".join(listing)
+
+
+def matrix_recording(view: DatasetView, rec, episodes_per_cell: int = 8) -> np.ndarray:
+    """The outcome matrix; each cell's tab lists its pairs and plays (up to
+    ``episodes_per_cell``) of them, one small view per episode."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    labels, counts, cells = outcome_matrix(view)
+    rec.log(
+        "outcome_matrix/table",
+        rr.TextDocument(_matrix_table(labels, counts), media_type=rr.MediaType.MARKDOWN),
+        static=True,
+    )
+    # the counts as data, for scripts (the layout shows the table and the grid)
     rec.log(
         "outcome_matrix/counts", rr.Tensor(counts, dim_names=["phase_I", "phase_II"]), static=True
     )
+    _log_matrix_grid(rec, labels, counts)
     tabs = []
     for (a, b), pairs in sorted(cells.items()):
-        listing = [
-            f"## Phase I {a}, Phase II {b}: {len(pairs)} pairs",
-            "| task | group | seed |",
-            "|---|---|---|",
-        ]
-        for _trial, retrial in pairs:
-            task = view.tasks[int(view.value("task_id", retrial))]
-            listing.append(
-                f"| {task.task_id} | {view.suite.group_of(task.facts)} | "
-                f"{int(view.value('policy_seed', retrial))} |"
-            )
+        shown = pairs[:episodes_per_cell]
         rec.log(
             cell_path(a, b),
-            rr.TextDocument("\n".join(listing), media_type=rr.MediaType.MARKDOWN),
+            rr.TextDocument(
+                _cell_listing(view, a, b, pairs, len(shown)), media_type=rr.MediaType.MARKDOWN
+            ),
             static=True,
         )
-        for trial, retrial in pairs[:episodes_per_cell]:
-            task_id, seed = (
-                int(view.value("task_id", retrial)),
-                int(view.value("policy_seed", retrial)),
-            )
+        players = []
+        for trial, retrial in shown:
+            task_id = int(view.value("task_id", retrial))
+            seed = int(view.value("policy_seed", retrial))
             base = f"{cell_path(a, b)}/task_{task_id}_seed_{seed}/"
             log_episode(rec, view, trial, base + "trial/")
             log_episode(rec, view, retrial, base + "retrial/")
+            players.append(
+                rrb.Horizontal(
+                    _scene_views(view, base + "trial/", "trial")[0],
+                    _scene_views(view, base + "retrial/", "re-trial")[0],
+                    name=f"task {task_id}, seed {seed}",
+                )
+            )
         tabs.append(
-            rrb.Horizontal(
-                rrb.TextDocumentView(origin=cell_path(a, b), name="episodes"),
-                rrb.Spatial2DView(origin=cell_path(a, b), name="scenes"),
+            rrb.Vertical(
+                # only the cell's own list: its episodes' documents are below it
+                rrb.TextDocumentView(origin=cell_path(a, b), contents="$origin", name="pairs"),
+                rrb.Grid(*players, name="episodes"),
+                row_shares=[1, 3],
                 name=f"{a} -> {b}",
             )
         )
     overview = rrb.Vertical(
-        rrb.TextDocumentView(origin="outcome_matrix/table", name="outcome matrix"),
-        rrb.TensorView(origin="outcome_matrix/counts", name="counts"),
+        rrb.TextDocumentView(
+            origin="outcome_matrix/table", contents="$origin", name="outcome matrix"
+        ),
+        rrb.Spatial2DView(
+            origin="outcome_matrix/grid", name="counts (rows: trial, columns: re-trial)"
+        ),
     )
     rec.send_blueprint(
         rrb.Blueprint(

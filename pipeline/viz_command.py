@@ -3,12 +3,15 @@
 Without --save or --serve it spawns the native viewer as rerun does. --save writes an .rrd
 offline (no viewer, no network). --serve writes the recording to an .rrd and serves it with
 the rerun CLI's web viewer bound to 127.0.0.1 only (`rerun --serve-web --bind 127.0.0.1`; the
-Python serve helpers bind 0.0.0.0).
+Python serve helpers bind 0.0.0.0), and prints the link that opens the recording (the bare
+viewer address opens rerun's welcome screen). A TERM or an interrupt stops the server's whole
+process group and removes the temporary recording.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import shutil
 import signal
@@ -93,14 +96,25 @@ def run_viz(args: argparse.Namespace) -> int:
         f"wtl/{root.parent.name}", recording_id=f"{root.parent.name}-{root.name}"
     )
     rrd, scratch = args.save, None
-    if args.serve and rrd is None:
-        scratch = Path(tempfile.mkdtemp(prefix="wtl-viz-"))  # removed however we exit
-        rrd = scratch / "recording.rrd"
+    with _exit_on_terminate():
+        if args.serve and rrd is None:
+            scratch = Path(tempfile.mkdtemp(prefix="wtl-viz-"))  # removed however we exit
+            rrd = scratch / "recording.rrd"
+        try:
+            return _record_and_show(view, args, rec, rrd)
+        finally:
+            if scratch is not None:
+                shutil.rmtree(scratch, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _exit_on_terminate():
+    """A TERM (a timeout, ``kill``) unwinds like Ctrl-C does, so every ``finally`` runs."""
+    previous = signal.signal(signal.SIGTERM, lambda *_: sys.exit(128 + signal.SIGTERM))
     try:
-        return _record_and_show(view, args, rec, rrd)
+        yield
     finally:
-        if scratch is not None:
-            shutil.rmtree(scratch, ignore_errors=True)
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _record_and_show(view, args: argparse.Namespace, rec, rrd: Path | None) -> int:
@@ -126,11 +140,23 @@ def _record_and_show(view, args: argparse.Namespace, rec, rrd: Path | None) -> i
     return 0
 
 
+def viewer_link(web_port: int, grpc_port: int) -> str:
+    """The web viewer's address with the recording to open (rerun's ``?url=`` parameter)."""
+    return f"http://{LOOPBACK}:{web_port}/?url=rerun+http://{LOOPBACK}:{grpc_port}/proxy"
+
+
+def rerun_binary() -> Path:
+    """The rerun CLI's native binary. Its ``rerun`` script is a Python wrapper that runs the
+    binary as a child, so stopping the wrapper alone would leave the server listening."""
+    import rerun_cli
+
+    return Path(rerun_cli.__file__).parent / "rerun"
+
+
 def serve(rrd: Path, web_port: int, grpc_port: int) -> int:
     """The rerun CLI's web viewer for ``rrd``, on loopback only, until interrupted."""
-    rerun = Path(sys.executable).parent / "rerun"
     command = [
-        str(rerun),
+        str(rerun_binary()),
         "--serve-web",
         "--bind",
         LOOPBACK,
@@ -140,12 +166,27 @@ def serve(rrd: Path, web_port: int, grpc_port: int) -> int:
         str(grpc_port),
         str(rrd),
     ]
-    print(f"serving http://{LOOPBACK}:{web_port} (Ctrl-C to stop)", flush=True)
-    process = subprocess.Popen(command, env={**os.environ, "RERUN_DISABLE_TELEMETRY": "1"})
-    # a TERM to us (timeout, kill) stops the server too, never leaving it behind
-    signal.signal(signal.SIGTERM, lambda *_: process.terminate())
+    # its own process group: an interrupt reaches it only through us, and we stop it whole
+    process = subprocess.Popen(
+        command, env={**os.environ, "RERUN_DISABLE_TELEMETRY": "1"}, start_new_session=True
+    )
+    print(f"serving {viewer_link(web_port, grpc_port)} (Ctrl-C to stop)", flush=True)
     try:
         return process.wait()
     except KeyboardInterrupt:
-        process.terminate()
-        return process.wait()
+        return 130
+    finally:
+        _stop_group(process)
+
+
+def _stop_group(process: subprocess.Popen, grace_s: float = 10.0) -> None:
+    if process.poll() is not None:
+        return
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGTERM)
+    try:
+        process.wait(timeout=grace_s)
+    except subprocess.TimeoutExpired:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)
+        process.wait()

@@ -35,6 +35,61 @@ def read_rrd(path: Path) -> tuple[dict[str, int], dict[str, object], int]:
     return rows, static, len(reader.blueprints())
 
 
+def temporal_column(path: Path, entity: str, column: str) -> tuple[list, list]:
+    """(frame_index, value) of every row of ``entity``'s ``column`` in a recording."""
+    from rerun.experimental import RrdReader
+
+    frames, values = [], []
+    for chunk in RrdReader(path).stream():
+        if chunk.entity_path == entity and not chunk.is_static:
+            batch = chunk.to_record_batch()
+            if column in batch.schema.names:
+                frames += batch.column("frame_index").to_pylist()
+                values += batch.column(column).to_pylist()
+    return frames, values
+
+
+def blueprint_views(path: Path) -> list[dict]:
+    """The views of a recording's stored blueprint: class, origin and contents query."""
+    from rerun.experimental import RrdReader
+
+    reader = RrdReader(path)
+    (store,) = reader.blueprints()
+    views: dict[str, dict] = {}
+    for chunk in reader.stream(store=store):
+        if not chunk.entity_path.startswith("/view/"):
+            continue
+        view = views.setdefault(chunk.entity_path.split("/")[2], {"query": ["$origin/**"]})
+        batch = chunk.to_record_batch()
+        for column, key in (
+            ("ViewBlueprint:class_identifier", "class"),
+            ("ViewBlueprint:space_origin", "origin"),
+            ("ViewBlueprint:display_name", "name"),
+            ("ViewContents:query", "query"),
+        ):
+            if column in batch.schema.names:
+                value = batch.column(column).to_pylist()[-1]
+                view[key] = value if key == "query" else value[0]
+    return list(views.values())
+
+
+def query_matches(view: dict, entity: str) -> bool:
+    """Whether a view's contents query (rerun's entity path filter: ``+``/``-`` rules,
+    ``$origin``, a ``/**`` subtree) takes ``entity``; the last matching rule wins."""
+    origin = "/" + view["origin"].strip("/")
+    taken = False
+    for rule in view["query"]:
+        rule = rule.strip()
+        sign, expr = (rule[0], rule[1:].strip()) if rule[:1] in "+-" else ("+", rule)
+        expr = "/" + expr.replace("$origin", origin).strip("/")
+        hit = entity == expr.removesuffix("/**") or (
+            expr.endswith("/**") and entity.startswith(expr.removesuffix("**"))
+        )
+        if hit:
+            taken = sign == "+"
+    return taken
+
+
 def viz(*args: str, out: Path, save: Path) -> Path:
     code = main(["viz", *args, "--preset", "smoke", "--out", str(out), "--save", str(save)])
     assert code == 0
@@ -267,3 +322,89 @@ def test_scoring_stage_writes_a_summary_recording_on_request(smoke_pipeline, tmp
     (tensor,) = static["/outcome_matrix/counts"].column("Tensor:data").to_pylist()[0]
     np.testing.assert_array_equal(np.reshape(tensor["buffer"], counts.shape), counts)
     assert blueprints == 1
+
+
+def test_timelines_are_durations_and_episode_steps(smoke_pipeline, tmp_path):
+    """Seconds from the episode's start (not a 1970 date) and the frame index."""
+    _, out, _ = smoke_pipeline
+    rrd = viz("reacher_demos", "--episode", "0", out=out, save=tmp_path / "e.rrd")
+    from rerun.experimental import RrdReader
+
+    chunk = next(c for c in RrdReader(rrd).stream() if c.entity_path == "/action")
+    schema = chunk.to_record_batch().schema
+    assert str(schema.field("timestamp").type) == "duration[ns]"
+    assert str(schema.field("frame_index").type) == "int64"
+
+
+def test_matrix_blueprint_gives_each_text_view_one_document(smoke_pipeline, tmp_path):
+    """Rerun shows one text document per view ("Can only show one text document at a time;
+    was given 21" otherwise): no view's query may take more than one."""
+    _, out, _ = smoke_pipeline
+    rrd = viz("reacher_rollouts", "--matrix", out=out, save=tmp_path / "m.rrd")
+    rows, static, _ = read_rrd(rrd)
+    documents = [e for e, batch in static.items() if any(
+        c.endswith("TextDocument:text") for c in batch.schema.names
+    )]
+    views = blueprint_views(rrd)
+    texts = [v for v in views if v["class"] == "TextDocument"]
+    assert len(texts) > 2  # the table and a list per non-empty cell
+    for view in texts:
+        taken = [d for d in documents if query_matches(view, d)]
+        assert len(taken) == 1, (view, taken)
+    # a cell's episodes: one small view per episode, each taking one episode's scene only
+    players = [v for v in views if v["class"] == "2D" and "/task_" in "/" + v["origin"]]
+    assert players and all(v["origin"].endswith(("trial/scene", "retrial/scene")) for v in players)
+    assert "/outcome_matrix/grid/cells" in static and "/outcome_matrix/grid/headers" in static
+
+
+def test_gripper_scene_in_3d_follows_the_stored_state(smoke_pipeline, tmp_path):
+    """Every body with geometry is an entity posed per step; the gripper's logged position is
+    the dataset's state; the geoms are the MJCF's, once each."""
+    from env.gripper.observation import HAND, OBJECT_POS
+    from env.gripper.pose import scene_of_task
+
+    _, out, paths = smoke_pipeline
+    episode = 1
+    rrd = viz("gripper_demos", "--episode", str(episode), out=out, save=tmp_path / "g.rrd")
+    rows, static, _ = read_rrd(rrd)
+    view = DatasetView.open(paths["gripper_demos"])
+    states, n = view.steps(episode)["observation.state"], view.length(episode)
+    model, _ = scene_of_task(view.task(episode).facts)
+    for body in ("gripper", "finger_left", "finger_right", "object0", "object1", "button0",
+                 "button1", "panel", "world"):
+        assert any(e.startswith(f"/scene_3d/{body}/") for e in static), body  # its geoms
+    for body in ("gripper", "finger_left", "object0", "object1", "button0"):
+        assert rows[f"/scene_3d/{body}"] == n, body  # a pose per step
+    geoms = [e for e in static if e.startswith("/scene_3d/") and e.count("/") == 3]
+    assert len(geoms) == model.ngeom - 1  # every geom but the floor plane
+    frames, translations = temporal_column(rrd, "/scene_3d/gripper", "Transform3D:translation")
+    logged = dict(zip(frames, translations, strict=True))
+    for t in (0, n // 2, n - 1):
+        np.testing.assert_allclose(logged[t][0], states[t, HAND], atol=1e-6)
+    frames, translations = temporal_column(rrd, "/scene_3d/object1", "Transform3D:translation")
+    logged = dict(zip(frames, translations, strict=True))
+    np.testing.assert_allclose(logged[n - 1][0], states[n - 1, OBJECT_POS[1]], atol=1e-6)
+    views = blueprint_views(rrd)
+    assert any(v["class"] == "3D" and v["origin"] == "scene_3d" for v in views)
+
+
+def test_state_setter_inverts_the_envs_state():
+    """Posing the model from a state the env reported gives back the same state."""
+    import mujoco
+
+    from env.gripper.env import GripperEnv
+    from env.gripper.pose import state_setter
+    from env.gripper.tasks import task_suite
+
+    _, task = task_suite()[5]
+    env = GripperEnv(task)
+    env.reset(seed=3)
+    env.action_space.seed(3)
+    for _ in range(15):
+        env.step(env.action_space.sample())
+    state = env.state()
+    data = mujoco.MjData(env.model)
+    state_setter(env.model)(data, state)
+    env.data.qpos[:], env.data.mocap_pos[:] = data.qpos, data.mocap_pos
+    mujoco.mj_kinematics(env.model, env.data)
+    np.testing.assert_allclose(env.state(), state, atol=1e-7)

@@ -1,0 +1,93 @@
+"""The screenshots of docs/viz.md: `wtl viz --serve` views opened in headless Chromium.
+
+    uv run python benchmarks/viz_screenshots.py --out outputs [--preset P] [--views V ...]
+
+Needs the evaluations the views show (``reacher_eval``, ``gripper_eval``) finished in ``--out``
+at ``--preset`` and Debian's chromium (``.ci/run`` installs it). Each view is served as a user serves it, its printed link
+opened, and the page captured once it has stopped changing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from browser import browser_page, settled_screenshot, wait_for_line  # noqa: E402
+from conftest import free_port  # noqa: E402
+
+
+def first_pair(
+    out: Path, preset: str, stage: str, trial_label: str | None = None
+) -> tuple[int, int]:
+    """(task, policy seed) of the first WTL pair, optionally one whose trial had a label."""
+    from pipeline.config import load_config
+    from pipeline.runner import output_path
+    from pipeline.viz import DatasetView, trial_pairs
+    from pipeline.viz_command import scored_dataset
+
+    config = load_config(ROOT / "stages.yaml", preset)
+    view = DatasetView.open(scored_dataset(output_path(config, out, stage)))
+    for trial, retrial in trial_pairs(view):
+        wanted = trial_label is None or (
+            view.label(trial) == trial_label and view.label(retrial) == "success"
+        )
+        if wanted:
+            return int(view.value("task_id", retrial)), int(view.value("policy_seed", retrial))
+    raise SystemExit(f"{stage}: no WTL pair with trial {trial_label!r} and re-trial success")
+
+
+def shoot(page, args: list[str], out: Path, preset: str, image: Path) -> None:
+    web, grpc = free_port(), free_port()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "pipeline", "viz", *args, "--out", str(out), "--preset", preset]
+        + ["--serve"]
+        + ["--web-port", str(web), "--grpc-port", str(grpc)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        link = wait_for_line(process, "serving ").split()[1]
+        settled_screenshot(page, link, image)
+        print(f"{image}: {' '.join(args)}")
+    finally:
+        process.send_signal(signal.SIGTERM)
+        process.wait(timeout=60)
+
+
+def view_args(name: str, out: Path, preset: str) -> list[str]:
+    """`wtl viz` arguments of a named view: a task whose trial failed and re-trial succeeded."""
+    if name == "gripper_matrix":
+        return ["gripper_eval", "--matrix"]
+    suite = name.removesuffix("_task")
+    failure = {"reacher": "failure", "gripper": "wrong_object"}[suite]
+    task, seed = first_pair(out, preset, f"{suite}_eval", failure)
+    return [f"{suite}_eval", "--task", str(task), "--seed", str(seed)]
+
+
+VIEWS = ("reacher_task", "gripper_task", "gripper_matrix")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=ROOT / "outputs")
+    parser.add_argument("--preset", default="default")
+    parser.add_argument("--images", type=Path, default=ROOT / "docs" / "images")
+    parser.add_argument("--views", nargs="+", choices=VIEWS, default=list(VIEWS))
+    args = parser.parse_args()
+    args.images.mkdir(parents=True, exist_ok=True)
+    with browser_page() as page:
+        for name in args.views:
+            image = args.images / f"viz_{name}.png"
+            shoot(page, view_args(name, args.out, args.preset), args.out, args.preset, image)
+
+
+if __name__ == "__main__":
+    main()

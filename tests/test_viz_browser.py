@@ -1,0 +1,83 @@
+"""`wtl viz --serve` as a user meets it: the printed link, opened in a real headless browser,
+shows the recording (not rerun's welcome screen), and a TERM leaves nothing behind."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from browser import browser_page, changed_fraction, chromium_path, settled_screenshot, wait_for_line
+from conftest import ROOT, STARTING_ENVIRONMENT, free_port
+from test_viz import _listening
+
+from pipeline.viz import DatasetView, trial_pairs
+from pipeline.viz_command import viewer_link
+
+BIN = Path(sys.executable).parent
+
+pytestmark = pytest.mark.skipif(
+    chromium_path() is None or not Path("/proc/net/tcp").exists(),
+    reason="needs Debian's chromium (.ci/run installs it) and Linux /proc/net",
+)
+
+
+def _descendants(pid: int) -> set[int]:
+    """Every process below ``pid`` (from /proc's parent links)."""
+    parents = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        parents[int(stat.parent.name)] = int(fields[1])
+    found, frontier = set(), {pid}
+    while frontier:
+        frontier = {child for child, parent in parents.items() if parent in frontier}
+        found |= frontier
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def test_served_link_opens_the_recording_and_term_cleans_up(smoke_pipeline, tmp_path):
+    _, out, paths = smoke_pipeline
+    view = DatasetView.open(paths["reacher_rollouts"])
+    task = int(view.value("task_id", trial_pairs(view)[0][1]))
+    web, grpc = free_port(), free_port()
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    process = subprocess.Popen(
+        [BIN / "wtl", "viz", "reacher_eval", "--task", str(task), "--preset", "smoke"]
+        + ["--out", str(out), "--serve", "--web-port", str(web), "--grpc-port", str(grpc)],
+        cwd=ROOT,
+        env={**STARTING_ENVIRONMENT, "TMPDIR": str(scratch)},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        link = wait_for_line(process, "serving ").split()[1]
+        assert link == viewer_link(web, grpc)
+        assert list(scratch.glob("wtl-viz-*"))  # the served recording, while serving
+        with browser_page() as page:
+            welcome = settled_screenshot(page, f"http://127.0.0.1:{web}/", tmp_path / "w.png")
+            shown = settled_screenshot(page, link, tmp_path / "recording.png")
+        # the recording's layout (three columns of views), not the viewer's welcome screen
+        assert changed_fraction(welcome, shown) > 0.2, tmp_path
+        server = _descendants(process.pid)
+        assert server
+    finally:
+        process.send_signal(signal.SIGTERM)  # by PID, as a user's `kill` does
+        process.wait(timeout=60)
+    assert not any(_alive(pid) for pid in server)  # the rerun server went with it
+    assert not _listening(web) and not _listening(grpc)
+    assert not list(scratch.glob("wtl-viz-*"))  # and its temporary recording
