@@ -3,8 +3,8 @@
     uv run python benchmarks/viz_screenshots.py --out outputs [--preset P] [--views V ...]
 
 Needs the evaluations the views show (``reacher_eval``, ``gripper_eval``) finished in ``--out``
-at ``--preset`` and Debian's chromium (``.ci/run`` installs it). Each view is served as a user serves it, its printed link
-opened, and the page captured once it has stopped changing.
+at ``--preset`` and Debian's chromium (``.ci/run`` installs it). Each view is served as a
+user serves it, its printed link opened, and the page captured once it has stopped changing.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def shoot(page, args: list[str], out: Path, preset: str, image: Path) -> None:
     )
     try:
         link = wait_for_line(process, "serving ").split()[1]
-        settled_screenshot(page, link, image)
+        settled_screenshot(page, link, image, at_least_s=90.0)
         print(f"{image}: {' '.join(args)}")
     finally:
         process.send_signal(signal.SIGTERM)
@@ -83,8 +83,8 @@ def main() -> None:
     parser.add_argument("--views", nargs="+", choices=VIEWS, default=list(VIEWS))
     args = parser.parse_args()
     args.images.mkdir(parents=True, exist_ok=True)
-    with browser_page() as page:
-        for name in args.views:
+    for name in args.views:
+        with browser_page() as page:  # a fresh browser per view: nothing cached between them
             image = args.images / f"viz_{name}.png"
             shoot(page, view_args(name, args.out, args.preset), args.out, args.preset, image)
 

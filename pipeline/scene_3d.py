@@ -68,7 +68,11 @@ def _xyzw(wxyz: np.ndarray) -> np.ndarray:
 
 def _box(rr, size, pos, quat, rgba):
     return rr.Boxes3D(
-        half_sizes=[size], centers=[pos], quaternions=[_xyzw(quat)], colors=[rgba], fill_mode="solid"
+        half_sizes=[size],
+        centers=[pos],
+        quaternions=[_xyzw(quat)],
+        colors=[rgba],
+        fill_mode="solid",
     )
 
 

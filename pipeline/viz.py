@@ -381,8 +381,8 @@ def _log_matrix_grid(rec, labels: tuple[str, ...], counts: np.ndarray) -> None:
     n, size = len(labels), 100.0
     centers, labels_in, colors = [], [], []
     peak = max(int(counts.max()), 1)
-    for i, a in enumerate(labels):
-        for j, b in enumerate(labels):
+    for i in range(n):
+        for j in range(n):
             centers.append(((j + 0.5) * size, (i + 0.5) * size))
             labels_in.append(f"{counts[i, j]}")
             shade = int(235 - 175 * counts[i, j] / peak)
@@ -398,14 +398,17 @@ def _log_matrix_grid(rec, labels: tuple[str, ...], counts: np.ndarray) -> None:
         ),
         static=True,
     )
+    # row headers left of the grid; column headers above it, every other one higher, so
+    # labels wider than a cell do not overlap
     headers = [(-size / 2, (i + 0.5) * size) for i in range(n)]
-    headers += [((j + 0.5) * size, -size / 4) for j in range(n)]
+    headers += [((j + 0.5) * size, -size * (0.2 + 0.3 * (j % 2))) for j in range(n)]
+    headers += [(-size / 2, -size * 0.5)]
     rec.log(
         "outcome_matrix/grid/headers",
         rr.Points2D(
             headers,
             radii=0.5,
-            labels=[f"trial: {a}" for a in labels] + [f"re-trial: {b}" for b in labels],
+            labels=[*labels, *labels, "trial \\ re-trial"],
             show_labels=True,
         ),
         static=True,

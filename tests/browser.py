@@ -48,22 +48,31 @@ def browser_page(width: int = 1600, height: int = 900):
             browser.close()
 
 
-def settled_screenshot(page, url: str, path: Path, timeout_s: float = 180.0) -> np.ndarray:
-    """Load ``url``, wait until two screenshots 3 s apart are (nearly) the same, keep the last:
-    the viewer has loaded its wasm, the recording and drawn the layout. RGB array."""
+def settled_screenshot(
+    page, url: str, path: Path, timeout_s: float = 240.0, at_least_s: float = 20.0
+) -> np.ndarray:
+    """Load ``url``, then keep the screenshot that three shots 4 s apart agree on, taken no
+    sooner than ``at_least_s`` after the load (the viewer's wasm, then the recording, arrive
+    in steps, and the page may sit still between them). RGB array."""
     from PIL import Image
 
-    page.goto(url, wait_until="load", timeout=int(timeout_s * 1000))
-    deadline, previous = time.monotonic() + timeout_s, None
+    deadline = time.monotonic() + timeout_s
+    while True:  # the server may still be starting when its link is printed
+        try:
+            page.goto(url, wait_until="load", timeout=int(timeout_s * 1000))
+            break
+        except Exception as error:  # playwright's Error; refused until the port listens
+            if "ERR_CONNECTION_REFUSED" not in str(error) or time.monotonic() > deadline:
+                raise
+            time.sleep(1.0)
+    earliest, shots = time.monotonic() + at_least_s, []
     while True:
-        time.sleep(3.0)
-        page.screenshot(path=str(path))
-        pixels = np.asarray(Image.open(path).convert("RGB"), dtype=np.int16)
-        if previous is not None and changed_fraction(previous, pixels) < 0.002:
-            return pixels
-        if time.monotonic() > deadline:
-            return pixels
-        previous = pixels
+        time.sleep(4.0)
+        page.screenshot(path=str(path), timeout=timeout_s * 1000)
+        shots = [*shots[-2:], np.asarray(Image.open(path).convert("RGB"), dtype=np.int16)]
+        still = len(shots) == 3 and all(changed_fraction(shots[0], s) < 0.002 for s in shots[1:])
+        if (still and time.monotonic() > earliest) or time.monotonic() > deadline:
+            return shots[-1]
 
 
 def changed_fraction(a: np.ndarray, b: np.ndarray) -> float:

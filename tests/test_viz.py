@@ -342,9 +342,11 @@ def test_matrix_blueprint_gives_each_text_view_one_document(smoke_pipeline, tmp_
     _, out, _ = smoke_pipeline
     rrd = viz("reacher_rollouts", "--matrix", out=out, save=tmp_path / "m.rrd")
     rows, static, _ = read_rrd(rrd)
-    documents = [e for e, batch in static.items() if any(
-        c.endswith("TextDocument:text") for c in batch.schema.names
-    )]
+    documents = [
+        e
+        for e, batch in static.items()
+        if any(c.endswith("TextDocument:text") for c in batch.schema.names)
+    ]
     views = blueprint_views(rrd)
     texts = [v for v in views if v["class"] == "TextDocument"]
     assert len(texts) > 2  # the table and a list per non-empty cell
@@ -370,8 +372,17 @@ def test_gripper_scene_in_3d_follows_the_stored_state(smoke_pipeline, tmp_path):
     view = DatasetView.open(paths["gripper_demos"])
     states, n = view.steps(episode)["observation.state"], view.length(episode)
     model, _ = scene_of_task(view.task(episode).facts)
-    for body in ("gripper", "finger_left", "finger_right", "object0", "object1", "button0",
-                 "button1", "panel", "world"):
+    for body in (
+        "gripper",
+        "finger_left",
+        "finger_right",
+        "object0",
+        "object1",
+        "button0",
+        "button1",
+        "panel",
+        "world",
+    ):
         assert any(e.startswith(f"/scene_3d/{body}/") for e in static), body  # its geoms
     for body in ("gripper", "finger_left", "object0", "object1", "button0"):
         assert rows[f"/scene_3d/{body}"] == n, body  # a pose per step

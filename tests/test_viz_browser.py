@@ -71,8 +71,10 @@ def test_served_link_opens_the_recording_and_term_cleans_up(smoke_pipeline, tmp_
         with browser_page() as page:
             welcome = settled_screenshot(page, f"http://127.0.0.1:{web}/", tmp_path / "w.png")
             shown = settled_screenshot(page, link, tmp_path / "recording.png")
-        # the recording's layout (three columns of views), not the viewer's welcome screen
-        assert changed_fraction(welcome, shown) > 0.2, tmp_path
+        # the recording's layout (three columns of views), not the viewer's welcome screen:
+        # 12.5% of the pixels differ when it works (both pages are mostly white), 0 when the
+        # link opens the welcome screen again
+        assert changed_fraction(welcome, shown) > 0.05, tmp_path
         server = _descendants(process.pid)
         assert server
     finally:

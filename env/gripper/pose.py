@@ -47,7 +47,9 @@ def state_setter(model: mujoco.MjModel) -> Callable[[mujoco.MjData, np.ndarray],
             data.qpos[adr : adr + 3] = state[pos]
             data.qpos[adr + 3 : adr + 7] = quat_of_axis_angle(state[rot])
         buttons = np.stack([state[p] for p in BUTTON_POS])
-        for mocap, adr, z, button in zip(ids.button_mocaps, button_joints, base_z, buttons, strict=True):
+        for mocap, adr, z, button in zip(
+            ids.button_mocaps, button_joints, base_z, buttons, strict=True
+        ):
             data.mocap_pos[mocap] = (button[0], button[1], z)
             data.qpos[adr] = button[2] - z
         data.mocap_pos[ids.panel_mocap, :2] = buttons[:, :2].mean(axis=0)  # buttons flank it
@@ -56,7 +58,9 @@ def state_setter(model: mujoco.MjModel) -> Callable[[mujoco.MjData, np.ndarray],
     return set_state
 
 
-def scene_of_task(facts: dict) -> tuple[mujoco.MjModel, Callable[[mujoco.MjData, np.ndarray], None]]:
+def scene_of_task(
+    facts: dict,
+) -> tuple[mujoco.MjModel, Callable[[mujoco.MjData, np.ndarray], None]]:
     """The model of a task's scene (its object set) and the setter of its states."""
     model = build_model(GripperTask.from_any(facts).object_set)
     return model, state_setter(model)
