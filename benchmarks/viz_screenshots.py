@@ -22,10 +22,9 @@ from browser import browser_page, settled_screenshot, wait_for_line  # noqa: E40
 from conftest import free_port  # noqa: E402
 
 
-def first_pair(
-    out: Path, preset: str, stage: str, trial_label: str | None = None
-) -> tuple[int, int]:
-    """(task, policy seed) of the first WTL pair, optionally one whose trial had a label."""
+def first_pair(out: Path, preset: str, stage: str, trial_label: str) -> tuple[int, int]:
+    """(task, policy seed) of the first WTL pair whose trial had ``trial_label`` and whose
+    re-trial succeeded (what the viewer is for); else of the first pair."""
     from pipeline.config import load_config
     from pipeline.runner import output_path
     from pipeline.viz import DatasetView, trial_pairs
@@ -33,13 +32,12 @@ def first_pair(
 
     config = load_config(ROOT / "stages.yaml", preset)
     view = DatasetView.open(scored_dataset(output_path(config, out, stage)))
-    for trial, retrial in trial_pairs(view):
-        wanted = trial_label is None or (
-            view.label(trial) == trial_label and view.label(retrial) == "success"
-        )
-        if wanted:
-            return int(view.value("task_id", retrial)), int(view.value("policy_seed", retrial))
-    raise SystemExit(f"{stage}: no WTL pair with trial {trial_label!r} and re-trial success")
+    pairs = trial_pairs(view)
+    wanted = [
+        (t, r) for t, r in pairs if view.label(t) == trial_label and view.label(r) == "success"
+    ]
+    _, retrial = (wanted or pairs)[0]
+    return int(view.value("task_id", retrial)), int(view.value("policy_seed", retrial))
 
 
 def shoot(page, args: list[str], out: Path, preset: str, image: Path) -> None:

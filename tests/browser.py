@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+import sys
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -94,3 +95,22 @@ def wait_for_line(process: subprocess.Popen, prefix: str, timeout_s: float = 300
         if line.startswith(prefix):
             return line
     raise TimeoutError(f"no line starting {prefix!r} in {timeout_s} s: {''.join(seen)}")
+
+
+def screenshots_in_a_process(pairs: list[tuple[str, Path]], env: dict, timeout_s: float = 420):
+    """``settled_screenshot`` of each (url, png) in a fresh Python process of its own: the
+    browser's driver then shares nothing with the test process (in the suite's long-lived
+    process, after Ray and torch tests, Playwright's driver was seen to spin without ever
+    starting Chromium)."""
+    args = [str(a) for pair in pairs for a in pair]
+    subprocess.run(
+        [sys.executable, __file__, *args], env=env, check=True, timeout=timeout_s
+    )
+
+
+if __name__ == "__main__":
+    # python tests/browser.py URL PNG [URL PNG ...]
+    items = sys.argv[1:]
+    with browser_page() as page:
+        for url, png in zip(items[::2], items[1::2], strict=True):
+            settled_screenshot(page, url, Path(png))

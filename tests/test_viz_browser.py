@@ -8,9 +8,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
-from browser import browser_page, changed_fraction, chromium_path, settled_screenshot, wait_for_line
+from browser import changed_fraction, chromium_path, screenshots_in_a_process, wait_for_line
 from conftest import ROOT, STARTING_ENVIRONMENT, free_port
+from PIL import Image
 from test_viz import _listening
 
 from pipeline.viz import DatasetView, trial_pairs
@@ -68,9 +70,12 @@ def test_served_link_opens_the_recording_and_term_cleans_up(smoke_pipeline, tmp_
         link = wait_for_line(process, "serving ").split()[1]
         assert link == viewer_link(web, grpc)
         assert list(scratch.glob("wtl-viz-*"))  # the served recording, while serving
-        with browser_page() as page:
-            welcome = settled_screenshot(page, f"http://127.0.0.1:{web}/", tmp_path / "w.png")
-            shown = settled_screenshot(page, link, tmp_path / "recording.png")
+        welcome, shown = tmp_path / "welcome.png", tmp_path / "recording.png"
+        pages = [(f"http://127.0.0.1:{web}/", welcome), (link, shown)]
+        screenshots_in_a_process(pages, env=STARTING_ENVIRONMENT)
+        welcome, shown = (
+            np.asarray(Image.open(png).convert("RGB"), dtype=np.int16) for _, png in pages
+        )
         # the recording's layout (three columns of views), not the viewer's welcome screen:
         # 12.5% of the pixels differ when it works (both pages are mostly white), 0 when the
         # link opens the welcome screen again
