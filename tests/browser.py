@@ -103,9 +103,7 @@ def screenshots_in_a_process(pairs: list[tuple[str, Path]], env: dict, timeout_s
     process, after Ray and torch tests, Playwright's driver was seen to spin without ever
     starting Chromium)."""
     args = [str(a) for pair in pairs for a in pair]
-    subprocess.run(
-        [sys.executable, __file__, *args], env=env, check=True, timeout=timeout_s
-    )
+    subprocess.run([sys.executable, __file__, *args], env=env, check=True, timeout=timeout_s)
 
 
 if __name__ == "__main__":
