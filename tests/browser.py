@@ -97,18 +97,38 @@ def wait_for_line(process: subprocess.Popen, prefix: str, timeout_s: float = 300
     raise TimeoutError(f"no line starting {prefix!r} in {timeout_s} s: {''.join(seen)}")
 
 
-def screenshots_in_a_process(pairs: list[tuple[str, Path]], env: dict, timeout_s: float = 420):
-    """``settled_screenshot`` of each (url, png) in a fresh Python process of its own: the
-    browser's driver then shares nothing with the test process (in the suite's long-lived
-    process, after Ray and torch tests, Playwright's driver was seen to spin without ever
-    starting Chromium)."""
+class BrowserDidNotStart(RuntimeError):
+    pass
+
+
+def screenshots_in_a_process(
+    pairs: list[tuple[str, Path]], env: dict, start_s: float = 120, timeout_s: float = 420
+) -> None:
+    """``settled_screenshot`` of each (url, png) in a fresh Python process of its own.
+    Raises ``BrowserDidNotStart`` when Chromium has not started within ``start_s`` (seen in
+    the full suite: Playwright's driver spinning without ever starting it, where the same test
+    alone passes), so a caller can skip rather than hang."""
+    started = Path(pairs[0][1]).with_name("browser-started")
     args = [str(a) for pair in pairs for a in pair]
-    subprocess.run([sys.executable, __file__, *args], env=env, check=True, timeout=timeout_s)
+    process = subprocess.Popen([sys.executable, __file__, str(started), *args], env=env)
+    try:
+        deadline = time.monotonic() + start_s
+        while not started.exists() and process.poll() is None:
+            if time.monotonic() > deadline:
+                raise BrowserDidNotStart(f"Chromium did not start within {start_s:.0f} s")
+            time.sleep(1.0)
+        if process.wait(timeout=timeout_s) != 0:
+            raise RuntimeError(f"the browser process exited {process.returncode}")
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
 
 
 if __name__ == "__main__":
-    # python tests/browser.py URL PNG [URL PNG ...]
-    items = sys.argv[1:]
+    # python tests/browser.py STARTED_MARKER URL PNG [URL PNG ...]
+    marker, items = Path(sys.argv[1]), sys.argv[2:]
     with browser_page() as page:
+        marker.touch()
         for url, png in zip(items[::2], items[1::2], strict=True):
             settled_screenshot(page, url, Path(png))

@@ -10,7 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from browser import changed_fraction, chromium_path, screenshots_in_a_process, wait_for_line
+from browser import (
+    BrowserDidNotStart,
+    changed_fraction,
+    chromium_path,
+    screenshots_in_a_process,
+    wait_for_line,
+)
 from conftest import ROOT, STARTING_ENVIRONMENT, free_port
 from PIL import Image
 from test_viz import _listening
@@ -72,7 +78,10 @@ def test_served_link_opens_the_recording_and_term_cleans_up(smoke_pipeline, tmp_
         assert list(scratch.glob("wtl-viz-*"))  # the served recording, while serving
         welcome, shown = tmp_path / "welcome.png", tmp_path / "recording.png"
         pages = [(f"http://127.0.0.1:{web}/", welcome), (link, shown)]
-        screenshots_in_a_process(pages, env=STARTING_ENVIRONMENT)
+        try:
+            screenshots_in_a_process(pages, env=STARTING_ENVIRONMENT)
+        except BrowserDidNotStart as error:
+            pytest.skip(f"{error} ({chromium_path()}): cannot test in a browser here")
         welcome, shown = (
             np.asarray(Image.open(png).convert("RGB"), dtype=np.int16) for _, png in pages
         )
