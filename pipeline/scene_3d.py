@@ -23,6 +23,7 @@ ROOT = "scene_3d"
 class Scene3D:
     model: mujoco.MjModel
     bodies: list[int]  # ids of the bodies drawn
+    geoms: list[list[int]]  # each drawn body's geoms that have a rerun primitive
     names: list[str]  # their entity names
     positions: np.ndarray  # (T, B, 3) world positions per step
     quaternions: np.ndarray  # (T, B, 4) world orientations per step, (w, x, y, z)
@@ -43,14 +44,15 @@ def poses(
     states: np.ndarray,
 ) -> Scene3D:
     data = mujoco.MjData(model)
-    bodies = [b for b in range(model.nbody) if _drawn_geoms(model, b)]
+    geoms = [_drawn_geoms(model, b) for b in range(model.nbody)]
+    bodies = [b for b in range(model.nbody) if geoms[b]]
     positions = np.empty((len(states), len(bodies), 3))
     quaternions = np.empty((len(states), len(bodies), 4))
     for t, state in enumerate(states):
         set_state(data, state)
         positions[t], quaternions[t] = data.xpos[bodies], data.xquat[bodies]
     names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body_{b}" for b in bodies]
-    return Scene3D(model, bodies, names, positions, quaternions)
+    return Scene3D(model, bodies, [geoms[b] for b in bodies], names, positions, quaternions)
 
 
 def _drawn_geoms(model: mujoco.MjModel, body: int) -> list[int]:
@@ -120,8 +122,8 @@ def log_geometry(rec, scene: Scene3D, prefix: str = "") -> None:
 
     model = scene.model
     rec.log(f"{prefix}{ROOT}", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    for body, name in zip(scene.bodies, scene.names, strict=True):
-        for g in _drawn_geoms(model, body):
+    for body_geoms, name in zip(scene.geoms, scene.names, strict=True):
+        for g in body_geoms:
             geom = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom_{g}"
             rgba = (np.clip(model.geom_rgba[g], 0, 1) * 255).astype(np.uint8)
             primitive = PRIMITIVES[int(model.geom_type[g])]
