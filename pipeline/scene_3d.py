@@ -134,15 +134,17 @@ def log_geometry(rec, scene: Scene3D, prefix: str = "") -> None:
             )
 
 
-def log_poses(rec, scene: Scene3D, t: int, prefix: str = "") -> None:
-    """Every drawn body's world pose at step ``t`` (its geoms follow)."""
+def send_poses(rec, scene: Scene3D, indexes: list, prefix: str = "") -> None:
+    """Every drawn body's world pose at each step of ``indexes`` (its geoms follow), a
+    column per body."""
     import rerun as rr
 
     for b, name in enumerate(scene.names):
-        rec.log(
+        rec.send_columns(
             f"{prefix}{ROOT}/{name}",
-            rr.Transform3D(
-                translation=scene.positions[t, b],
-                quaternion=rr.Quaternion(xyzw=_xyzw(scene.quaternions[t, b])),
+            indexes=indexes,
+            columns=rr.Transform3D.columns(
+                translation=scene.positions[:, b],
+                quaternion=_xyzw(scene.quaternions[:, b]),
             ),
         )

@@ -29,7 +29,7 @@ import numpy as np
 
 from pipeline.episode_bank import EpisodeBank, load_episode_bank
 from pipeline.lineage import read_lineage
-from pipeline.scene_3d import SCENES, log_geometry, log_poses, scene_for
+from pipeline.scene_3d import SCENES, log_geometry, scene_for, send_poses
 from pipeline.suites import get_suite
 
 FALLBACK_LABELS = ("failure", "success")
@@ -163,43 +163,67 @@ def _images(view: DatasetView, episode: int) -> dict[str, np.ndarray]:
     return {k: np.stack(v) for k, v in frames.items()}
 
 
-def log_episode(rec, view: DatasetView, episode: int, prefix: str = "") -> None:
-    """One episode's frames under ``prefix`` (lerobot-dataset-viz's entity names below it)."""
+def log_episode(
+    rec, view: DatasetView, episode: int, prefix: str = "", pictures_only: bool = False
+) -> None:
+    """One episode under ``prefix`` (lerobot-dataset-viz's entity names below it), a column
+    per entity (``send_columns``: one chunk each, where a row per step made the web viewer
+    crawl on a matrix's hundreds of episodes). ``pictures_only``: the scene and camera frames
+    without the plots and text (a matrix cell's players show nothing else)."""
     import rerun as rr
 
     steps, path = view.steps(episode), (lambda name: f"{prefix}{name}")
-    images = _images(view, episode)
-    sketch = view.suite.scene_sketch(steps["observation.state"])
+    n, fps = view.length(episode), view.info["fps"]
+    frames = np.arange(n)
+    # LeRobot's timestamp (frame_index / fps): a duration from the episode's start, not a
+    # date (a `timestamp=` time would read as 1970-01-01)
+    indexes = [
+        rr.TimeColumn("frame_index", sequence=frames),
+        rr.TimeColumn("timestamp", duration=frames / fps),
+    ]
+
+    def send(name: str, columns) -> None:
+        rec.send_columns(path(name), indexes=indexes, columns=columns)
+
     task = view.task(episode)
     scene = scene_for(view.suite.name, task.facts, steps["observation.state"]) if task else None
     if scene is not None:
         log_geometry(rec, scene, prefix)
+        send_poses(rec, scene, indexes, prefix)
+    for key, images in _images(view, episode).items():
+        height, width, _ = images.shape[1:]
+        rec.log(
+            path(key),
+            rr.Image.from_fields(
+                format=rr.components.ImageFormat(
+                    width=width, height=height, color_model="RGB", channel_datatype="U8"
+                )
+            ),
+            static=True,
+        )
+        send(key, rr.Image.columns(buffer=images.reshape(n, -1)))
+    for name, points in view.suite.scene_sketch(steps["observation.state"]).items():
+        rec.log(
+            path(f"scene/{name}"),
+            rr.Points2D.from_fields(radii=points.radii, colors=points.colors, labels=points.labels),
+            static=True,
+        )
+        per_step = points.xy.shape[1]
+        send(
+            f"scene/{name}",
+            rr.Points2D.columns(positions=points.xy.reshape(-1, 2)).partition([per_step] * n),
+        )
+    if pictures_only:
+        return
     rec.log(
         path("episode"),
         rr.TextDocument(view.describe(episode), media_type=rr.MediaType.MARKDOWN),
         static=True,
     )
-    fps = view.info["fps"]
-    for t in range(view.length(episode)):
-        rec.set_time("frame_index", sequence=t)
-        # LeRobot's timestamp (frame_index / fps): a duration from the episode's start, not a
-        # date (a `timestamp=` time would read as 1970-01-01)
-        rec.set_time("timestamp", duration=t / fps)
-        if scene is not None:
-            log_poses(rec, scene, t, prefix)
-        for key, frames in images.items():
-            rec.log(path(key), rr.Image(frames[t]))
-        rec.log(path("action"), rr.Scalars(steps["action"][t]))
-        rec.log(path("state"), rr.Scalars(steps["observation.state"][t]))
-        for key in SCALARS:
-            rec.log(path(key), rr.Scalars(float(steps[key][t])))
-        for name, points in sketch.items():
-            rec.log(
-                path(f"scene/{name}"),
-                rr.Points2D(
-                    points.xy[t], radii=points.radii, colors=points.colors, labels=points.labels
-                ),
-            )
+    send("action", rr.Scalars.columns(scalars=steps["action"]))
+    send("state", rr.Scalars.columns(scalars=steps["observation.state"]))
+    for key in SCALARS:
+        send(key, rr.Scalars.columns(scalars=steps[key].astype(np.float64)))
 
 
 # the 3-D views look at the table as the gripper suite's scene camera does (its MJCF)
@@ -463,8 +487,8 @@ def matrix_recording(view: DatasetView, rec, episodes_per_cell: int = 8) -> np.n
             task_id = int(view.value("task_id", retrial))
             seed = int(view.value("policy_seed", retrial))
             base = f"{cell_path(a, b)}/task_{task_id}_seed_{seed}/"
-            log_episode(rec, view, trial, base + "trial/")
-            log_episode(rec, view, retrial, base + "retrial/")
+            log_episode(rec, view, trial, base + "trial/", pictures_only=True)
+            log_episode(rec, view, retrial, base + "retrial/", pictures_only=True)
             players.append(
                 rrb.Horizontal(
                     _scene_views(view, base + "trial/", "trial")[0],

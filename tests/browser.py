@@ -8,9 +8,11 @@ The flags keep Chromium off the network (this machine's is closed) and give WebG
 
 from __future__ import annotations
 
+import queue
 import shutil
 import subprocess
 import sys
+import threading
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -82,15 +84,26 @@ def changed_fraction(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def wait_for_line(process: subprocess.Popen, prefix: str, timeout_s: float = 300.0) -> str:
-    """The first line of ``process``'s stdout that starts with ``prefix``."""
-    deadline = time.monotonic() + timeout_s
-    seen = []
-    while time.monotonic() < deadline:
-        line = process.stdout.readline()
+    """The first line of ``process``'s stdout that starts with ``prefix``, within
+    ``timeout_s`` even when the process prints nothing. A thread reads the pipe to its end, so
+    what the process (and its children) print later never fills it and blocks them."""
+    lines: queue.Queue[str] = queue.Queue()
+
+    def pump() -> None:
+        for line in process.stdout:
+            lines.put(line)
+        lines.put("")  # the end of the output
+
+    threading.Thread(target=pump, daemon=True).start()
+    deadline, seen = time.monotonic() + timeout_s, []
+    while (left := deadline - time.monotonic()) > 0:
+        try:
+            line = lines.get(timeout=left)
+        except queue.Empty:
+            break
         if not line:
-            if process.poll() is not None:
-                raise RuntimeError(f"exited {process.returncode}: {''.join(seen)}")
-            continue
+            process.wait(timeout=30)
+            raise RuntimeError(f"exited {process.returncode}: {''.join(seen)}")
         seen.append(line)
         if line.startswith(prefix):
             return line

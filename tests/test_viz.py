@@ -22,16 +22,18 @@ BIN = Path(sys.executable).parent
 
 
 def read_rrd(path: Path) -> tuple[dict[str, int], dict[str, object], int]:
-    """Rows per entity path, the record batch of each static entity, and blueprint count."""
+    """Temporal rows per entity path, the record batch of each static entity, and the
+    blueprint count."""
     from rerun.experimental import RrdReader
 
     reader = RrdReader(path)
     rows: dict[str, int] = {}
     static: dict[str, object] = {}
     for chunk in reader.stream():
-        rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
         if chunk.is_static:
             static[chunk.entity_path] = chunk.to_record_batch()
+        else:
+            rows[chunk.entity_path] = rows.get(chunk.entity_path, 0) + chunk.num_rows
     return rows, static, len(reader.blueprints())
 
 
