@@ -18,6 +18,7 @@ import numpy as np
 import torch
 from stable_baselines3 import SAC
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import Tensor, nn
 
@@ -181,6 +182,9 @@ def finetune_on_task(
         verbose=0,
     )
     model.critic_warmup_trials = settings.critic_warmup_trials
+    # a logger with no outputs: SB3's default one makes an empty SB3-<date> folder in $TMPDIR
+    # per agent, outside --out
+    model.set_logger(Logger(folder=None, output_formats=[]))
 
     def measure() -> float:
         return _success_rate(model, eval_env, eval_seeds)

@@ -1,5 +1,7 @@
 """BC + SAC: SB3's SAC with the BC policy as its actor, on one gripper task."""
 
+import tempfile
+
 import numpy as np
 import torch
 
@@ -58,7 +60,9 @@ def test_the_sac_actor_starts_as_the_bc_policy():
     assert all(id(p) in actor_params for p in bc.parameters())
 
 
-def test_finetuning_counts_trials_and_updates_the_bc_weights():
+def test_finetuning_counts_trials_and_updates_the_bc_weights(tmp_path, monkeypatch):
+    monkeypatch.setenv("TMPDIR", str(tmp_path))  # where SB3's default logger makes a folder
+    monkeypatch.setattr(tempfile, "tempdir", None)  # read TMPDIR again (restored after)
     _, task = task_suite()[0]
     bc = _bc(_state_dim())
     before = [p.detach().clone() for p in bc.parameters()]
@@ -68,6 +72,7 @@ def test_finetuning_counts_trials_and_updates_the_bc_weights():
     assert all(0.0 <= v <= 1.0 for v in out["success_at_budget"].values())
     assert len(out["training_episode_success"]) == 2  # stopped after the largest budget
     assert any(not torch.equal(a, b) for a, b in zip(before, bc.parameters(), strict=True))
+    assert not list(tmp_path.iterdir())  # nothing written outside the stage's output
 
 
 def test_critic_warmup_keeps_the_bc_actor_until_it_ends():
