@@ -10,16 +10,13 @@ user serves it, its printed link opened, and the page captured once it has stopp
 from __future__ import annotations
 
 import argparse
-import signal
-import subprocess
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from browser import browser_page, settled_screenshot, wait_for_line  # noqa: E402
-from conftest import free_port  # noqa: E402
+from browser import browser_page, served, settled_screenshot  # noqa: E402
 
 
 def first_pair(out: Path, preset: str, stage: str, trial_label: str) -> tuple[int, int]:
@@ -41,23 +38,9 @@ def first_pair(out: Path, preset: str, stage: str, trial_label: str) -> tuple[in
 
 
 def shoot(page, args: list[str], out: Path, preset: str, image: Path) -> None:
-    web, grpc = free_port(), free_port()
-    process = subprocess.Popen(
-        [sys.executable, "-m", "pipeline", "viz", *args, "--out", str(out), "--preset", preset]
-        + ["--serve"]
-        + ["--web-port", str(web), "--grpc-port", str(grpc)],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    try:
-        link = wait_for_line(process, "serving ").split()[1]
-        settled_screenshot(page, link, image, at_least_s=90.0)
+    with served([*args, "--out", str(out), "--preset", preset]) as viz:
+        settled_screenshot(page, viz.link, image, at_least_s=90.0)
         print(f"{image}: {' '.join(args)}")
-    finally:
-        process.send_signal(signal.SIGTERM)
-        process.wait(timeout=60)
 
 
 def view_args(name: str, out: Path, preset: str) -> list[str]:

@@ -8,14 +8,17 @@ The flags keep Chromium off the network (this machine's is closed) and give WebG
 
 from __future__ import annotations
 
+import contextlib
+import os
 import queue
 import shutil
+import signal
 import subprocess
 import sys
 import threading
 import time
-from contextlib import contextmanager
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -36,7 +39,7 @@ def chromium_path() -> str | None:
     return shutil.which("chromium") or shutil.which("chromium-browser")
 
 
-@contextmanager
+@contextlib.contextmanager
 def browser_page(width: int = 1600, height: int = 900):
     """A page of a fresh headless Chromium."""
     from playwright.sync_api import sync_playwright
@@ -110,6 +113,37 @@ def wait_for_line(process: subprocess.Popen, prefix: str, timeout_s: float = 300
     raise TimeoutError(f"no line starting {prefix!r} in {timeout_s} s: {''.join(seen)}")
 
 
+class Served(NamedTuple):
+    process: subprocess.Popen
+    link: str  # what `wtl viz --serve` printed
+    web_port: int
+    grpc_port: int
+
+
+@contextlib.contextmanager
+def served(viz_args: list[str], env: dict | None = None):
+    """``wtl viz VIZ_ARGS --serve`` on two free loopback ports, as a user starts it, until
+    the block ends: then a TERM, by PID, as a user's ``kill`` sends."""
+    from conftest import ROOT, free_port
+
+    web, grpc = free_port(), free_port()
+    process = subprocess.Popen(
+        [Path(sys.executable).parent / "wtl", "viz", *viz_args, "--serve"]
+        + ["--web-port", str(web), "--grpc-port", str(grpc)],
+        cwd=ROOT,
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        yield Served(process, wait_for_line(process, "serving ").split()[1], web, grpc)
+    finally:
+        process.send_signal(signal.SIGTERM)
+        process.wait(timeout=60)
+
+
 class BrowserDidNotStart(RuntimeError):
     pass
 
@@ -123,7 +157,14 @@ def screenshots_in_a_process(
     alone passes), so a caller can skip rather than hang."""
     started = Path(pairs[0][1]).with_name("browser-started")
     args = [str(a) for pair in pairs for a in pair]
-    process = subprocess.Popen([sys.executable, __file__, str(started), *args], env=env)
+    # a session of its own: Playwright's driver and Chromium are its children, and a kill of
+    # the group leaves none of them behind (holding the suite's output, or its CPUs)
+    process = subprocess.Popen(
+        [sys.executable, __file__, str(started), *args],
+        env=env,
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + start_s
         while not started.exists() and process.poll() is None:
@@ -133,9 +174,9 @@ def screenshots_in_a_process(
         if process.wait(timeout=timeout_s) != 0:
             raise RuntimeError(f"the browser process exited {process.returncode}")
     finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
 
 
 if __name__ == "__main__":

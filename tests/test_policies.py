@@ -11,7 +11,7 @@ from pipeline.meta_batches import ImitationSampler
 from policies.blocks.heads import MDNHead, mixture_log_prob
 from policies.blocks.subsample import subsample_batch, subsample_indices
 from policies.contextual.context import to_tensors
-from policies.factory import PolicyLoadError, load_policy, make_policy
+from policies.factory import PolicyLoadError, load_policy, load_policy_config, make_policy
 
 STATS = {
     "observation.state": {"mean": [0.1] * 12, "std": [2.0] * 12},
@@ -60,6 +60,18 @@ def test_loading_the_wrong_type_or_a_non_checkpoint_is_a_clear_error(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(PolicyLoadError, match="not a policy checkpoint"):
         load_policy(tmp_path / "empty")
+    with pytest.raises(PolicyLoadError, match="expected wtl_retrial"):
+        load_policy_config(tmp_path / "mil", "wtl_retrial")
+
+
+def test_a_checkpoints_config_reads_without_its_weights(tmp_path):
+    make_policy("wtl_mil", 12, 2, STATS, hidden_dims=[24]).save_pretrained(tmp_path)
+    (tmp_path / "model.safetensors").write_bytes(b"truncated")  # the weights are not read
+    config = load_policy_config(tmp_path, "wtl_mil")
+    assert config.type == "wtl_mil" and list(config.hidden_dims) == [24]
+    assert not config.uses_images
+    with pytest.raises(PolicyLoadError, match="cannot load the checkpoint"):
+        load_policy(tmp_path)
 
 
 def test_trial_policy_samples_and_others_are_deterministic():

@@ -3,9 +3,6 @@ shows the recording (not rerun's welcome screen), and a TERM leaves nothing behi
 
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,16 +12,14 @@ from browser import (
     changed_fraction,
     chromium_path,
     screenshots_in_a_process,
-    wait_for_line,
+    served,
 )
-from conftest import ROOT, STARTING_ENVIRONMENT, free_port
+from conftest import STARTING_ENVIRONMENT
 from PIL import Image
 from test_viz import _listening
 
 from pipeline.viz import DatasetView, trial_pairs
 from pipeline.viz_command import viewer_link
-
-BIN = Path(sys.executable).parent
 
 pytestmark = pytest.mark.skipif(
     chromium_path() is None or not Path("/proc/net/tcp").exists(),
@@ -60,20 +55,11 @@ def test_served_link_opens_the_recording_and_term_cleans_up(smoke_pipeline, tmp_
     _, out, paths = smoke_pipeline
     view = DatasetView.open(paths["reacher_rollouts"])
     task = int(view.value("task_id", trial_pairs(view)[0][1]))
-    web, grpc = free_port(), free_port()
     scratch = tmp_path / "tmp"
     scratch.mkdir()
-    process = subprocess.Popen(
-        [BIN / "wtl", "viz", "reacher_eval", "--task", str(task), "--preset", "smoke"]
-        + ["--out", str(out), "--serve", "--web-port", str(web), "--grpc-port", str(grpc)],
-        cwd=ROOT,
-        env={**STARTING_ENVIRONMENT, "TMPDIR": str(scratch)},
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    try:
-        link = wait_for_line(process, "serving ").split()[1]
+    viz_args = ["reacher_eval", "--task", str(task), "--preset", "smoke", "--out", str(out)]
+    with served(viz_args, env={**STARTING_ENVIRONMENT, "TMPDIR": str(scratch)}) as viz:
+        process, link, web, grpc = viz
         assert link == viewer_link(web, grpc)
         assert list(scratch.glob("wtl-viz-*"))  # the served recording, while serving
         welcome, shown = tmp_path / "welcome.png", tmp_path / "recording.png"
@@ -91,9 +77,6 @@ def test_served_link_opens_the_recording_and_term_cleans_up(smoke_pipeline, tmp_
         assert changed_fraction(welcome, shown) > 0.05, tmp_path
         server = _descendants(process.pid)
         assert server
-    finally:
-        process.send_signal(signal.SIGTERM)  # by PID, as a user's `kill` does
-        process.wait(timeout=60)
     assert not any(_alive(pid) for pid in server)  # the rerun server went with it
     assert not _listening(web) and not _listening(grpc)
     assert not list(scratch.glob("wtl-viz-*"))  # and its temporary recording
