@@ -167,7 +167,6 @@ class ReacherEnv(TaskSlot, MujocoEnv):
     def _get_reset_info(self) -> dict[str, Any]:
         return {"task": self.task.to_dict(), "is_success": False}
 
-
     # -- internals -----------------------------------------------------------------------
     def _distance(self) -> float:
         tip, (gx, gy) = self._tip, self._goal

@@ -76,10 +76,7 @@ def checkpoint_type(path: Path) -> str:
         raise PolicyLoadError(f"{config_file}: no policy 'type' ({err})") from None
 
 
-def load_policy(
-    path: Path, expected: str | tuple[str, ...] | None = None, device: str | None = None
-) -> ContextualPolicy:
-    """``from_pretrained`` with our checks: a checkpoint, of the expected type(s)."""
+def _checked_type(path: Path, expected: str | tuple[str, ...] | None) -> str:
     policy_type = checkpoint_type(path)
     if expected is not None:
         wanted = (expected,) if isinstance(expected, str) else expected
@@ -87,7 +84,25 @@ def load_policy(
             raise PolicyLoadError(
                 f"{path}: checkpoint of a {policy_type!r} policy, expected {' or '.join(wanted)}"
             )
-    cls = get_policy_class(policy_type)
+    return policy_type
+
+
+def load_policy_config(
+    path: Path, expected: str | tuple[str, ...] | None = None
+) -> ContextualPolicyConfig:
+    """A checkpoint's config alone (its config.json; the weights are not read)."""
+    config_class = get_policy_class(_checked_type(path, expected)).config_class
+    try:
+        return config_class.from_pretrained(str(path))
+    except (OSError, ValueError) as err:
+        raise PolicyLoadError(f"{path}: cannot read the checkpoint's config: {err}") from None
+
+
+def load_policy(
+    path: Path, expected: str | tuple[str, ...] | None = None, device: str | None = None
+) -> ContextualPolicy:
+    """``from_pretrained`` with our checks: a checkpoint, of the expected type(s)."""
+    cls = get_policy_class(_checked_type(path, expected))
     kwargs = {"device": device} if device else {}
     from safetensors import SafetensorError
 

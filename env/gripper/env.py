@@ -206,7 +206,6 @@ class GripperEnv(TaskSlot, MujocoEnv):
             "episode_facts": self.facts.copy(),
         }
 
-
     def step(self, action):
         action = np.asarray(action, dtype=np.float64)
         data, ids = self.data, self.ids

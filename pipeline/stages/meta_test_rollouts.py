@@ -31,7 +31,7 @@ from pipeline.suites import get_suite
 from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
 from pipeline.typecheck import Count, Device, Positive
 from pipeline.workers import map_jobs
-from policies.factory import load_policy
+from policies.factory import load_policy, load_policy_config
 
 FINAL = -1  # `snapshot_step` of the final checkpoints' episodes (the meta-test result)
 # seeds roll out in processes of their own (ctx.processes > 1) only from this many meta-test
@@ -211,8 +211,9 @@ def _seed_runs(
 
 
 def _uses_images(inputs: dict, methods: list[str]) -> bool:
+    """Whether a method's first seed reads camera frames (its config alone, no weights)."""
     return any(
-        load_policy(path, method(name).policy_type, "cpu").config.uses_images
+        load_policy_config(path, method(name).policy_type).uses_images
         for name in methods
         for path in list(seed_paths(inputs[name]).values())[:1]
     )
