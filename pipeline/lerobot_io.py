@@ -16,8 +16,10 @@ encoding dominates anyway.
 
 from __future__ import annotations
 
+import contextlib
 import json
-from collections.abc import Sequence
+import os
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -249,6 +251,24 @@ def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
     return out
 
 
+@contextlib.contextmanager
+def scheduling_kept() -> Iterator[None]:
+    """The calling thread's scheduling policy as it was, whatever runs inside. SVT-AV1,
+    LeRobot's default video encoder (libsvtav1), switches the thread that opens an encoder
+    to real-time SCHED_FIFO 99 where the process may (root: containers, CI), and every process
+    started from that thread afterwards inherits it: a busy real-time process (a worker, a
+    browser, a viewer) then starves everything else on the machine."""
+    if not hasattr(os, "sched_getscheduler"):  # not Linux: nothing to keep
+        yield
+        return
+    policy, param = os.sched_getscheduler(0), os.sched_getparam(0)
+    try:
+        yield
+    finally:
+        if (os.sched_getscheduler(0), os.sched_getparam(0)) != (policy, param):
+            os.sched_setscheduler(0, policy, param)
+
+
 class StockDatasetWriter:
     """LeRobot's own writer, frame by frame (used for image datasets and as a reference)."""
 
@@ -271,14 +291,16 @@ class StockDatasetWriter:
                 frame[key] = value.reshape(1) if shapes[key] == (1,) and value.ndim == 0 else value
             frame["task"] = task
             self.dataset.add_frame(frame)
-        self.dataset.save_episode()
+        with scheduling_kept():  # the episode's videos are encoded here
+            self.dataset.save_episode()
 
     @property
     def num_episodes(self) -> int:
         return self.dataset.meta.total_episodes
 
     def finalize(self, splits: dict[str, str] | None = None) -> None:
-        self.dataset.finalize()
+        with scheduling_kept():  # and any still batched, here
+            self.dataset.finalize()
         if splits:  # LeRobot's writer knows only "train"; add the meta splits to info.json
             meta = self.dataset.meta
             meta.info.splits = splits

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 
 import numpy as np
@@ -103,8 +104,12 @@ def test_images_preset_writes_scene_video(tmp_path):
         "val_sets: 0, test_sets: 0, images: true, batch_envs: 8}\n"
     )
     config = load_config(stages)
+    scheduling = os.sched_getscheduler(0)
     root = run(config, tmp_path / "out", quiet=True, log=lambda *_: None)["gripper_demos"]
     assert list((root / "videos" / "observation.images.scene").glob("chunk-*/file-*.mp4"))
+    # the AV1 encoder made this thread real-time (SCHED_FIFO 99) when run as root, as CI
+    # is, and everything started from it inherited that: the writer puts it back
+    assert os.sched_getscheduler(0) == scheduling
     dataset = LeRobotDataset("wtl/gripper_demos", root=root)
     item = dataset[3]
     frame = item["observation.images.scene"]
