@@ -166,10 +166,10 @@ def _images(view: DatasetView, episode: int) -> dict[str, np.ndarray]:
 def log_episode(
     rec, view: DatasetView, episode: int, prefix: str = "", pictures_only: bool = False
 ) -> None:
-    """One episode under ``prefix`` (lerobot-dataset-viz's entity names below it), a column
-    per entity (``send_columns``: one chunk each, where a row per step made the web viewer
-    crawl on a matrix's hundreds of episodes). ``pictures_only``: the scene and camera frames
-    without the plots and text (a matrix cell's players show nothing else)."""
+    """One episode under ``prefix`` (lerobot-dataset-viz's entity names below it), each
+    entity's steps sent as columns at once (``send_columns``, not a log call per step).
+    ``pictures_only``: what a matrix cell's player shows (the 3-D scene where there is one,
+    else the camera frames and the sketch), without the plots and text."""
     import rerun as rr
 
     steps, path = view.steps(episode), (lambda name: f"{prefix}{name}")
@@ -190,6 +190,8 @@ def log_episode(
     if scene is not None:
         log_geometry(rec, scene, prefix)
         send_poses(rec, scene, indexes, prefix)
+        if pictures_only:
+            return  # a player shows the first picture (_scene_views): here the 3-D scene
     for key, images in _images(view, episode).items():
         height, width, _ = images.shape[1:]
         rec.log(

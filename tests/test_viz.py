@@ -16,7 +16,13 @@ from conftest import ROOT, free_port
 from pipeline.cli import main
 from pipeline.lerobot_io import StateDatasetWriter, read_columns
 from pipeline.methods import method
-from pipeline.viz import DatasetView, cell_path, outcome_matrix, trial_pairs
+from pipeline.viz import (
+    DatasetView,
+    cell_path,
+    outcome_matrix,
+    trial_pairs,
+    write_summary_recording,
+)
 
 BIN = Path(sys.executable).parent
 
@@ -220,6 +226,12 @@ def test_matrix_uses_the_gripper_outcome_labels(tmp_path):
     assert labels == ("missed_object", "wrong_object", "success")
     assert counts[1, 2] == 2 and counts[2, 2] == 1 and counts.sum() == 3
     assert len(cells[("wrong_object", "success")]) == 2
+    # a cell's players carry only what they show: the 3-D scene, no plots or sketch
+    rrd = tmp_path / "matrix.rrd"
+    write_summary_recording(DatasetView.open(root), rrd)
+    rows, static, _ = read_rrd(rrd)
+    players = {e for e in [*rows, *static] if e.startswith("/cells/") and e.count("/") > 2}
+    assert players and all("/scene_3d" in e for e in players), sorted(players)
 
 
 def test_bad_requests_name_the_problem_and_leave_no_file(smoke_pipeline, tmp_path, capsys):
