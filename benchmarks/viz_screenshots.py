@@ -37,9 +37,11 @@ def first_pair(out: Path, preset: str, stage: str, trial_label: str) -> tuple[in
     return int(view.value("task_id", retrial)), int(view.value("policy_seed", retrial))
 
 
-def shoot(page, args: list[str], out: Path, preset: str, image: Path) -> None:
+def shoot(
+    page, args: list[str], out: Path, preset: str, image: Path, at_least_s: float = 90.0
+) -> None:
     with served([*args, "--out", str(out), "--preset", preset]) as viz:
-        settled_screenshot(page, viz.link, image, at_least_s=90.0)
+        settled_screenshot(page, viz.link, image, timeout_s=at_least_s + 240, at_least_s=at_least_s)
         print(f"{image}: {' '.join(args)}")
 
 
@@ -62,12 +64,16 @@ def main() -> None:
     parser.add_argument("--preset", default="default")
     parser.add_argument("--images", type=Path, default=ROOT / "docs" / "images")
     parser.add_argument("--views", nargs="+", choices=VIEWS, default=list(VIEWS))
+    parser.add_argument(
+        "--at-least-s", type=float, default=90.0, help="seconds to wait before a page may settle"
+    )
     args = parser.parse_args()
     args.images.mkdir(parents=True, exist_ok=True)
     for name in args.views:
         with browser_page() as page:  # a fresh browser per view: nothing cached between them
             image = args.images / f"viz_{name}.png"
-            shoot(page, view_args(name, args.out, args.preset), args.out, args.preset, image)
+            view = view_args(name, args.out, args.preset)
+            shoot(page, view, args.out, args.preset, image, args.at_least_s)
 
 
 if __name__ == "__main__":

@@ -27,6 +27,13 @@ class Scene3D:
     names: list[str]  # their entity names
     positions: np.ndarray  # (T, B, 3) world positions per step
     quaternions: np.ndarray  # (T, B, 4) world orientations per step, (w, x, y, z)
+    geom_positions: np.ndarray  # (T, G, 3) every drawn geom's world position per step
+    geom_quaternions: np.ndarray  # (T, G, 4) and orientation (w, x, y, z), geoms in order
+
+    @property
+    def drawn(self) -> list[int]:
+        """The drawn geoms, body after body: the order of the geom_* arrays."""
+        return [g for body_geoms in self.geoms for g in body_geoms]
 
 
 def scene_for(suite_name: str, facts: dict, states: np.ndarray) -> Scene3D | None:
@@ -46,13 +53,28 @@ def poses(
     data = mujoco.MjData(model)
     geoms = [_drawn_geoms(model, b) for b in range(model.nbody)]
     bodies = [b for b in range(model.nbody) if geoms[b]]
+    drawn = [g for b in bodies for g in geoms[b]]
     positions = np.empty((len(states), len(bodies), 3))
     quaternions = np.empty((len(states), len(bodies), 4))
+    geom_positions = np.empty((len(states), len(drawn), 3))
+    geom_quaternions = np.empty((len(states), len(drawn), 4))
     for t, state in enumerate(states):
         set_state(data, state)
         positions[t], quaternions[t] = data.xpos[bodies], data.xquat[bodies]
+        geom_positions[t] = data.geom_xpos[drawn]
+        for i, g in enumerate(drawn):
+            mujoco.mju_mat2Quat(geom_quaternions[t, i], data.geom_xmat[g])
     names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body_{b}" for b in bodies]
-    return Scene3D(model, bodies, [geoms[b] for b in bodies], names, positions, quaternions)
+    return Scene3D(
+        model,
+        bodies,
+        [geoms[b] for b in bodies],
+        names,
+        positions,
+        quaternions,
+        geom_positions,
+        geom_quaternions,
+    )
 
 
 def _drawn_geoms(model: mujoco.MjModel, body: int) -> list[int]:
@@ -148,3 +170,58 @@ def send_poses(rec, scene: Scene3D, indexes: list, prefix: str = "") -> None:
                 quaternion=_xyzw(scene.quaternions[:, b]),
             ),
         )
+
+
+# a compact scene's entities: one per kind of primitive, each holding all geoms of that kind
+KINDS = {
+    int(mujoco.mjtGeom.mjGEOM_BOX): "boxes",
+    int(mujoco.mjtGeom.mjGEOM_CYLINDER): "cylinders",
+    int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsules",
+    int(mujoco.mjtGeom.mjGEOM_SPHERE): "spheres",
+}
+
+
+def send_compact(rec, scene: Scene3D, indexes: list, prefix: str = "") -> None:
+    """The scene as a few entities (``scene_3d/boxes``, ``/cylinders``, ...), each holding
+    every geom of its kind in world coordinates per step; sizes and colours static. For
+    recordings of many episodes (the outcome matrix): rerun's viewer slows with the number of
+    entities in the whole recording, and a body per entity made thousands."""
+    import rerun as rr
+
+    model, drawn = scene.model, scene.drawn
+    rec.log(f"{prefix}{ROOT}", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    for kind, name in KINDS.items():
+        members = [i for i, g in enumerate(drawn) if int(model.geom_type[g]) == kind]
+        if not members:
+            continue
+        ids = [drawn[i] for i in members]
+        size = model.geom_size[ids]
+        rgba = (np.clip(model.geom_rgba[ids], 0, 1) * 255).astype(np.uint8)
+        steps, count = len(scene.geom_positions), len(members)
+        centers = scene.geom_positions[:, members].reshape(-1, 3)
+        wxyz = scene.geom_quaternions[:, members].reshape(-1, 4)
+        if name == "boxes":
+            static = rr.Boxes3D.from_fields(half_sizes=size, colors=rgba, fill_mode="solid")
+            columns = rr.Boxes3D.columns(centers=centers, quaternions=_xyzw(wxyz))
+        elif name == "cylinders":
+            static = rr.Cylinders3D.from_fields(
+                lengths=2 * size[:, 1], radii=size[:, 0], colors=rgba, fill_mode="solid"
+            )
+            columns = rr.Cylinders3D.columns(centers=centers, quaternions=_xyzw(wxyz))
+        elif name == "capsules":  # rerun's capsule starts at its translation (see _capsule)
+            static = rr.Capsules3D.from_fields(
+                lengths=2 * size[:, 1], radii=size[:, 0], colors=rgba
+            )
+            half = np.tile(np.stack([np.zeros(count), np.zeros(count), size[:, 1]], 1), (steps, 1))
+            axis = np.empty_like(half)
+            for i in range(len(half)):
+                mujoco.mju_rotVecQuat(axis[i], half[i], wxyz[i])
+            columns = rr.Capsules3D.columns(translations=centers - axis, quaternions=_xyzw(wxyz))
+        else:
+            static = rr.Ellipsoids3D.from_fields(
+                half_sizes=np.repeat(size[:, :1], 3, axis=1), colors=rgba, fill_mode="solid"
+            )
+            columns = rr.Ellipsoids3D.columns(centers=centers)
+        entity = f"{prefix}{ROOT}/{name}"
+        rec.log(entity, static, static=True)
+        rec.send_columns(entity, indexes=indexes, columns=columns.partition([count] * steps))

@@ -29,7 +29,7 @@ import numpy as np
 
 from pipeline.episode_bank import EpisodeBank, load_episode_bank
 from pipeline.lineage import read_lineage
-from pipeline.scene_3d import SCENES, log_geometry, scene_for, send_poses
+from pipeline.scene_3d import SCENES, log_geometry, scene_for, send_compact, send_poses
 from pipeline.suites import get_suite
 
 FALLBACK_LABELS = ("failure", "success")
@@ -187,11 +187,13 @@ def log_episode(
 
     task = view.task(episode)
     scene = scene_for(view.suite.name, task.facts, steps["observation.state"]) if task else None
+    if scene is not None and pictures_only:
+        # a player shows the first picture (_scene_views): here the 3-D scene, compact
+        send_compact(rec, scene, indexes, prefix)
+        return
     if scene is not None:
         log_geometry(rec, scene, prefix)
         send_poses(rec, scene, indexes, prefix)
-        if pictures_only:
-            return  # a player shows the first picture (_scene_views): here the 3-D scene
     for key, images in _images(view, episode).items():
         height, width, _ = images.shape[1:]
         rec.log(

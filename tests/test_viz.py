@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 from conftest import ROOT, free_port
@@ -232,6 +233,32 @@ def test_matrix_uses_the_gripper_outcome_labels(tmp_path):
     rows, static, _ = read_rrd(rrd)
     players = {e for e in [*rows, *static] if e.startswith("/cells/") and e.count("/") > 2}
     assert players and all("/scene_3d" in e for e in players), sorted(players)
+    # compact: a few entities per episode, each geom of a kind in world coordinates per step
+    boxes = sorted(e for e in rows if e.endswith("/trial/scene_3d/boxes"))
+    assert boxes and {e.rsplit("/", 1)[1] for e in players if "/trial/" in e} <= {
+        "scene_3d",
+        "boxes",
+        "cylinders",
+        "capsules",
+        "spheres",
+    }
+    view = DatasetView.open(root)
+    trial = cells[("wrong_object", "success")][0][0]
+    entity = boxes[[f"task_{int(view.value('task_id', trial))}_" in e for e in boxes].index(True)]
+    frames, centers = temporal_column(rrd, entity, "Boxes3D:centers")
+    from pipeline.scene_3d import scene_for
+
+    scene = scene_for("gripper", view.task(trial).facts, view.steps(trial)["observation.state"])
+    model, drawn = scene.model, scene.drawn
+    members = [i for i, g in enumerate(drawn) if int(model.geom_type[g]) == 6]  # mjGEOM_BOX
+    for t in (0, 20, len(frames) - 1):
+        expected = []
+        for i in members:  # the body's pose applied to the geom's local position
+            b = scene.bodies.index(int(model.geom_bodyid[drawn[i]]))
+            rotated = np.empty(3)
+            mujoco.mju_rotVecQuat(rotated, model.geom_pos[drawn[i]], scene.quaternions[t, b])
+            expected.append(scene.positions[t, b] + rotated)
+        np.testing.assert_allclose(centers[frames.index(t)], expected, atol=1e-5)
 
 
 def test_bad_requests_name_the_problem_and_leave_no_file(smoke_pipeline, tmp_path, capsys):
