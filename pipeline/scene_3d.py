@@ -90,52 +90,68 @@ def _xyzw(wxyz: np.ndarray) -> np.ndarray:
     return np.asarray(wxyz)[..., [1, 2, 3, 0]]
 
 
-def _box(rr, size, pos, quat, rgba):
-    return rr.Boxes3D(
-        half_sizes=[size],
-        centers=[pos],
-        quaternions=[_xyzw(quat)],
-        colors=[rgba],
-        fill_mode="solid",
+# One builder per MuJoCo primitive, for N geoms of its kind: sizes (N, 3) as MuJoCo's
+# geom_size; positions (..., N, 3) and orientations (..., N, 4) as (w, x, y, z), with any
+# leading (step) dimensions. Each returns the rerun archetype, its shape fields (N
+# instances) and its pose fields (flattened: N instances per leading index).
+def _flat(pos, wxyz) -> tuple[np.ndarray, np.ndarray]:
+    return np.reshape(pos, (-1, 3)), _xyzw(np.reshape(wxyz, (-1, 4)))
+
+
+def _box(rr, size, pos, wxyz):
+    centers, xyzw = _flat(pos, wxyz)
+    return (
+        rr.Boxes3D,
+        {"half_sizes": size, "fill_mode": "solid"},
+        {"centers": centers, "quaternions": xyzw},
     )
 
 
-def _cylinder(rr, size, pos, quat, rgba):
-    return rr.Cylinders3D(
-        lengths=[2 * size[1]],
-        radii=[size[0]],
-        centers=[pos],
-        quaternions=[_xyzw(quat)],
-        colors=[rgba],
-        fill_mode="solid",
+def _cylinder(rr, size, pos, wxyz):
+    centers, xyzw = _flat(pos, wxyz)
+    return (
+        rr.Cylinders3D,
+        {"lengths": 2 * size[:, 1], "radii": size[:, 0], "fill_mode": "solid"},
+        {"centers": centers, "quaternions": xyzw},
     )
 
 
-def _capsule(rr, size, pos, quat, rgba):
+def _capsule(rr, size, pos, wxyz):
     # rerun's capsule starts at its translation; MuJoCo's is centred on its position
-    axis = np.zeros(3)
-    mujoco.mju_rotVecQuat(axis, np.array([0.0, 0.0, size[1]]), quat)
-    return rr.Capsules3D(
-        lengths=[2 * size[1]],
-        radii=[size[0]],
-        translations=[pos - axis],
-        quaternions=[_xyzw(quat)],
-        colors=[rgba],
+    half = np.zeros(np.shape(pos))
+    half[..., 2] = size[:, 1]
+    half, quats = half.reshape(-1, 3), np.reshape(wxyz, (-1, 4))
+    axis = np.empty_like(half)
+    for i in range(len(half)):
+        mujoco.mju_rotVecQuat(axis[i], half[i], quats[i])
+    centers, xyzw = _flat(pos, wxyz)
+    return (
+        rr.Capsules3D,
+        {"lengths": 2 * size[:, 1], "radii": size[:, 0]},
+        {"translations": centers - axis, "quaternions": xyzw},
     )
 
 
-def _sphere(rr, size, pos, quat, rgba):
-    return rr.Ellipsoids3D(
-        half_sizes=[[size[0]] * 3], centers=[pos], colors=[rgba], fill_mode="solid"
+def _sphere(rr, size, pos, wxyz):
+    centers, _ = _flat(pos, wxyz)
+    return (
+        rr.Ellipsoids3D,
+        {"half_sizes": np.repeat(size[:, :1], 3, axis=1), "fill_mode": "solid"},
+        {"centers": centers},
     )
 
 
+# MuJoCo geom type -> (the compact scene's entity name, builder)
 PRIMITIVES = {
-    int(mujoco.mjtGeom.mjGEOM_BOX): _box,
-    int(mujoco.mjtGeom.mjGEOM_CYLINDER): _cylinder,
-    int(mujoco.mjtGeom.mjGEOM_CAPSULE): _capsule,
-    int(mujoco.mjtGeom.mjGEOM_SPHERE): _sphere,
+    int(mujoco.mjtGeom.mjGEOM_BOX): ("boxes", _box),
+    int(mujoco.mjtGeom.mjGEOM_CYLINDER): ("cylinders", _cylinder),
+    int(mujoco.mjtGeom.mjGEOM_CAPSULE): ("capsules", _capsule),
+    int(mujoco.mjtGeom.mjGEOM_SPHERE): ("spheres", _sphere),
 }
+
+
+def _rgba(model: mujoco.MjModel, geoms) -> np.ndarray:
+    return (np.clip(model.geom_rgba[geoms], 0, 1) * 255).astype(np.uint8)
 
 
 def log_geometry(rec, scene: Scene3D, prefix: str = "") -> None:
@@ -147,11 +163,13 @@ def log_geometry(rec, scene: Scene3D, prefix: str = "") -> None:
     for body_geoms, name in zip(scene.geoms, scene.names, strict=True):
         for g in body_geoms:
             geom = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom_{g}"
-            rgba = (np.clip(model.geom_rgba[g], 0, 1) * 255).astype(np.uint8)
-            primitive = PRIMITIVES[int(model.geom_type[g])]
+            _, build = PRIMITIVES[int(model.geom_type[g])]
+            archetype, shape, pose = build(
+                rr, model.geom_size[[g]], model.geom_pos[[g]], model.geom_quat[[g]]
+            )
             rec.log(
                 f"{prefix}{ROOT}/{name}/{geom}",
-                primitive(rr, model.geom_size[g], model.geom_pos[g], model.geom_quat[g], rgba),
+                archetype(**shape, **pose, colors=_rgba(model, [g])),
                 static=True,
             )
 
@@ -172,15 +190,6 @@ def send_poses(rec, scene: Scene3D, indexes: list, prefix: str = "") -> None:
         )
 
 
-# a compact scene's entities: one per kind of primitive, each holding all geoms of that kind
-KINDS = {
-    int(mujoco.mjtGeom.mjGEOM_BOX): "boxes",
-    int(mujoco.mjtGeom.mjGEOM_CYLINDER): "cylinders",
-    int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsules",
-    int(mujoco.mjtGeom.mjGEOM_SPHERE): "spheres",
-}
-
-
 def send_compact(rec, scene: Scene3D, indexes: list, prefix: str = "") -> None:
     """The scene as a few entities (``scene_3d/boxes``, ``/cylinders``, ...), each holding
     every geom of its kind in world coordinates per step; sizes and colours static. For
@@ -189,39 +198,20 @@ def send_compact(rec, scene: Scene3D, indexes: list, prefix: str = "") -> None:
     import rerun as rr
 
     model, drawn = scene.model, scene.drawn
+    steps = len(scene.geom_positions)
     rec.log(f"{prefix}{ROOT}", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    for kind, name in KINDS.items():
+    for kind, (name, build) in PRIMITIVES.items():
         members = [i for i, g in enumerate(drawn) if int(model.geom_type[g]) == kind]
         if not members:
             continue
         ids = [drawn[i] for i in members]
-        size = model.geom_size[ids]
-        rgba = (np.clip(model.geom_rgba[ids], 0, 1) * 255).astype(np.uint8)
-        steps, count = len(scene.geom_positions), len(members)
-        centers = scene.geom_positions[:, members].reshape(-1, 3)
-        wxyz = scene.geom_quaternions[:, members].reshape(-1, 4)
-        if name == "boxes":
-            static = rr.Boxes3D.from_fields(half_sizes=size, colors=rgba, fill_mode="solid")
-            columns = rr.Boxes3D.columns(centers=centers, quaternions=_xyzw(wxyz))
-        elif name == "cylinders":
-            static = rr.Cylinders3D.from_fields(
-                lengths=2 * size[:, 1], radii=size[:, 0], colors=rgba, fill_mode="solid"
-            )
-            columns = rr.Cylinders3D.columns(centers=centers, quaternions=_xyzw(wxyz))
-        elif name == "capsules":  # rerun's capsule starts at its translation (see _capsule)
-            static = rr.Capsules3D.from_fields(
-                lengths=2 * size[:, 1], radii=size[:, 0], colors=rgba
-            )
-            half = np.tile(np.stack([np.zeros(count), np.zeros(count), size[:, 1]], 1), (steps, 1))
-            axis = np.empty_like(half)
-            for i in range(len(half)):
-                mujoco.mju_rotVecQuat(axis[i], half[i], wxyz[i])
-            columns = rr.Capsules3D.columns(translations=centers - axis, quaternions=_xyzw(wxyz))
-        else:
-            static = rr.Ellipsoids3D.from_fields(
-                half_sizes=np.repeat(size[:, :1], 3, axis=1), colors=rgba, fill_mode="solid"
-            )
-            columns = rr.Ellipsoids3D.columns(centers=centers)
+        archetype, shape, pose = build(
+            rr,
+            model.geom_size[ids],
+            scene.geom_positions[:, members],
+            scene.geom_quaternions[:, members],
+        )
         entity = f"{prefix}{ROOT}/{name}"
-        rec.log(entity, static, static=True)
-        rec.send_columns(entity, indexes=indexes, columns=columns.partition([count] * steps))
+        rec.log(entity, archetype.from_fields(**shape, colors=_rgba(model, ids)), static=True)
+        columns = archetype.columns(**pose).partition([len(ids)] * steps)
+        rec.send_columns(entity, indexes=indexes, columns=columns)

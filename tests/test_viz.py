@@ -250,7 +250,7 @@ def test_matrix_uses_the_gripper_outcome_labels(tmp_path):
 
     scene = scene_for("gripper", view.task(trial).facts, view.steps(trial)["observation.state"])
     model, drawn = scene.model, scene.drawn
-    members = [i for i, g in enumerate(drawn) if int(model.geom_type[g]) == 6]  # mjGEOM_BOX
+    members = [i for i, g in enumerate(drawn) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX]
     for t in (0, 20, len(frames) - 1):
         expected = []
         for i in members:  # the body's pose applied to the geom's local position
