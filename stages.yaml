@@ -113,7 +113,9 @@ stages:
       target_steps: 10    # imitation steps per target demo: 4x cheaper steps, same tasks
       lr: 0.001
       lr_schedule: cosine
-      seeds: [0, 1, 2]
+      # the paper's 5 (appendix C.2): with 3 the seed level of the bootstrap, 3 draws with
+      # replacement, dominated every interval (per seed WTL 0.725 / 0.625 / 0.525 at 84bda32)
+      seeds: [0, 1, 2, 3, 4]
       snapshots: 4
       log_every: 500
       policy_config: &gripper_policy
@@ -327,7 +329,7 @@ presets:
     reacher_rollouts: {seed: 1}
     reacher_eval: {seed: 1}
     gripper_demos: {seed: 1}
-    gripper_bc: &reseed_gripper {seeds: [3, 4, 5]}
+    gripper_bc: &reseed_gripper {seeds: [5, 6, 7, 8, 9]}
     gripper_mil: *reseed_gripper
     gripper_mil_maml: *reseed_gripper
     gripper_wtl_trial: *reseed_gripper
@@ -335,7 +337,7 @@ presets:
     gripper_wtl: *reseed_gripper
     gripper_rollouts: {seed: 1}
     gripper_eval: {seed: 1}
-    gripper_sac_finetune: {seed: 1, bc_seeds: [3]}
+    gripper_sac_finetune: {seed: 1, bc_seeds: [5]}
     gripper_bc_sac: {seed: 1}
   paper:     # the paper's scale (appendix B, C.1): 10,000 / 1,000 tasks, 50k steps, batch 100
     reacher_demos: {n_train_tasks: 10000, n_val_tasks: 100, n_test_tasks: 1000, batch_envs: 128}
