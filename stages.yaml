@@ -4,10 +4,13 @@
 # below override them. A bare `wtl run` runs the default targets (and what they need); the
 # BC + SAC comparison, ~35 min more on 2 cores, runs with `wtl run gripper_bc_sac`.
 default_targets: [reacher_eval, gripper_eval]
+# expected_s: about how long a stage takes on 2 cores (docs/benchmarks.md), which orders the
+# first run in a fresh --out; a stage's own durations there replace it. In no version.
 
 stages:
   reacher_demos:
     fn: reacher_demos
+    expected_s: 140
     description: expert demonstrations on the reacher, 2 per task, meta-train/val/test splits
     params:
       n_train_tasks: 10000
@@ -18,6 +21,7 @@ stages:
 
   reacher_bc:
     fn: train_policy
+    expected_s: 390
     description: behaviour cloning, conditioned on nothing
     deps: {demos: reacher_demos}
     # every reacher policy trains alike: 7,000 steps of batch 100 tasks, cosine-decayed lr
@@ -37,12 +41,14 @@ stages:
 
   reacher_mil:
     fn: train_policy
+    expected_s: 210
     description: meta-imitation, conditioned on one demo (the demo's last state)
     deps: {demos: reacher_demos}
     params: {<<: *train, policy: mil, lr: 0.00316}
 
   reacher_mil_maml:
     fn: train_policy
+    expected_s: 950
     description: gradient-based meta-imitation (MAML MIL), one inner BC step on the demo
     deps: {demos: reacher_demos}
     # inner step and loss multiplier chosen on meta_val (docs/meta_val/reacher_sweep2.json)
@@ -50,12 +56,14 @@ stages:
 
   reacher_wtl_trial:
     fn: train_policy
+    expected_s: 230
     description: WTL Phase I policy pi_I (Gaussian; its trials explore)
     deps: {demos: reacher_demos}
     params: {<<: *train, policy: wtl_trial, lr: 0.00316}
 
   reacher_trials:
     fn: collect_trials
+    expected_s: 430
     description: pi_I's trials on every meta-train task, one per task and pi_I seed
     deps: {demos: reacher_demos, trial_policy: reacher_wtl_trial}
     params:
@@ -65,12 +73,14 @@ stages:
 
   reacher_wtl:
     fn: train_retrial
+    expected_s: 560
     description: WTL Phase II policy pi_II, conditioned on the demo, the trial and its rewards
     deps: {demos: reacher_demos, trials: reacher_trials}
     params: {<<: *train, policy: wtl, lr: 0.00316}
 
   reacher_rollouts:
     fn: meta_test_rollouts
+    expected_s: 70
     description: meta-test protocol (Alg. 2) on held-out tasks, and the learning-curve snapshots
     deps:
       demos: reacher_demos
@@ -86,11 +96,13 @@ stages:
 
   reacher_eval:
     fn: score_meta_test
+    expected_s: 5
     description: results from the rollouts (bootstrap intervals, paired differences), Figure 4
     deps: {rollouts: reacher_rollouts}
 
   gripper_demos:
     fn: gripper_demos
+    expected_s: 180
     description: scripted demonstrations on the gripper suite, the 768 tasks and extra meta-train tasks
     params:
       demos_per_task: 2
@@ -104,6 +116,7 @@ stages:
   # configuration. Hyperparameters chosen on meta_val (docs/gripper_results.md).
   gripper_bc:
     fn: train_policy
+    expected_s: 830
     description: behaviour cloning on the gripper suite, conditioned on nothing
     deps: {demos: gripper_demos}
     params: &gripper_train
@@ -127,6 +140,7 @@ stages:
 
   gripper_mil:
     fn: train_policy
+    expected_s: 1670
     description: meta-imitation on the gripper suite, a temporal-conv embedding of one demo
     deps: {demos: gripper_demos}
     params:
@@ -137,6 +151,7 @@ stages:
 
   gripper_mil_maml:
     fn: train_policy
+    expected_s: 2700
     description: MAML MIL on the gripper suite, one inner BC step on the demo
     deps: {demos: gripper_demos}
     # the contextual policies' head (MDN, K and lr chosen on meta_val like theirs) and steps;
@@ -152,6 +167,7 @@ stages:
 
   gripper_wtl_trial:
     fn: train_policy
+    expected_s: 1750
     description: WTL Phase I policy pi_I on the gripper suite (MIL that samples its MDN)
     deps: {demos: gripper_demos}
     params:
@@ -163,6 +179,7 @@ stages:
 
   gripper_trials:
     fn: collect_trials
+    expected_s: 3900
     description: pi_I's trials on every gripper meta-train task, per task and pi_I seed
     deps: {demos: gripper_demos, trial_policy: gripper_wtl_trial}
     params:
@@ -176,6 +193,7 @@ stages:
 
   gripper_wtl:
     fn: train_retrial
+    expected_s: 1110
     description: WTL Phase II policy pi_II on the gripper suite (demo, trial and its rewards)
     deps: {demos: gripper_demos, trials: gripper_trials}
     params:
@@ -192,6 +210,7 @@ stages:
 
   gripper_rollouts:
     fn: meta_test_rollouts
+    expected_s: 240
     description: meta-test protocol (Alg. 2) on the 40 held-out gripper tasks, and the snapshots
     deps:
       demos: gripper_demos
@@ -208,6 +227,7 @@ stages:
 
   gripper_eval:
     fn: score_meta_test
+    expected_s: 10
     description: results per family, paired differences, outcome matrix, Figures 4 and 6
     deps: {rollouts: gripper_rollouts}
     params:

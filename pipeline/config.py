@@ -33,7 +33,7 @@ from pipeline.registry import RegisteredStage, registered_stages
 from pipeline.typecheck import FieldError, matches, type_name
 
 DEFAULT_PRESET = "default"
-_STAGE_KEYS = {"fn", "deps", "params", "description"}
+_STAGE_KEYS = {"fn", "deps", "params", "description", "expected_s"}
 
 
 class ConfigError(ValueError):
@@ -70,6 +70,9 @@ class StageSpec:
     output: str
     module: str  # the module defining the stage function: what its code version hashes
     description: str = ""
+    # about how long the stage takes, only to order a run that has no durations of its own
+    # yet (a fresh --out); in no version
+    expected_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -159,7 +162,7 @@ def _validate(text: str, path: Path, preset: str) -> PipelineConfig:
         raise ConfigError(f"{where}: 'presets' must be a mapping of preset name -> overrides")
 
     registry = registered_stages()
-    declared: dict[str, tuple[RegisteredStage, dict[str, str], dict[str, Any], str]] = {}
+    declared: dict[str, tuple[RegisteredStage, dict[str, str], dict[str, Any], tuple]] = {}
     for name, body in raw_stages.items():
         key = f"{where}: stages.{name}"
         if not isinstance(body, dict):
@@ -192,7 +195,17 @@ def _validate(text: str, path: Path, preset: str) -> PipelineConfig:
         if not isinstance(params, dict):
             raise ConfigError(f"{key}.params: expected a mapping")
         _check_params(registered, params, f"{key}.params")
-        declared[name] = (registered, dict(deps), dict(params), str(body.get("description", "")))
+        expected = body.get("expected_s")
+        if expected is not None and (
+            isinstance(expected, bool) or not isinstance(expected, int | float) or expected < 0
+        ):
+            raise ConfigError(f"{key}.expected_s: expected seconds >= 0, got {expected!r}")
+        declared[name] = (
+            registered,
+            dict(deps),
+            dict(params),
+            (str(body.get("description", "")), None if expected is None else float(expected)),
+        )
 
     presets = {DEFAULT_PRESET: {}, **raw_presets}
     for preset_name, overrides in presets.items():
@@ -227,7 +240,7 @@ def _resolve(declared: dict, overrides: dict, where: str, preset: str) -> dict[s
     """The declared stages with one preset applied (its params over theirs, its deps
     rebound), each stage's params built into its dataclass so that its checks run."""
     out = {}
-    for name, (registered, deps, params, description) in declared.items():
+    for name, (registered, deps, params, (description, expected_s)) in declared.items():
         location = f"stages.{name}.params"
         if name in overrides:
             preset_params, rebound = _split_deps(overrides[name])
@@ -245,7 +258,14 @@ def _resolve(declared: dict, overrides: dict, where: str, preset: str) -> dict[s
         except (TypeError, ValueError) as err:
             raise ConfigError(f"{where}: {location}: {err}") from None
         out[name] = StageSpec(
-            name, registered.name, deps, resolved, registered.output, registered.module, description
+            name,
+            registered.name,
+            deps,
+            resolved,
+            registered.output,
+            registered.module,
+            description,
+            expected_s,
         )
     return out
 

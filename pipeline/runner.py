@@ -319,21 +319,23 @@ def _make_concurrently(config, make: list[tuple], pool, out: Path) -> None:
 
 def _priorities(config, names: list[str], out: Path) -> dict[str, tuple[float, int]]:
     """Which waiting stage to start first: the one heading the longest path of waiting
-    stages, each weighted by how long its last run in ``out`` took (any version; the median
-    of those known where a stage never ran, 1 where none did); then the deeper one (the
-    further along its chain). After the gripper's demos that starts pi_I, whose trials and
-    pi_II wait on it, before BC, whose only dependent is the evaluation."""
-    known = {}
+    stages, each weighted by how long its last run in ``out`` took (any version), else by
+    its ``expected_s`` in stages.yaml, else by the median of those measured (1 where none
+    is); then the deeper one (the further along its chain). After the gripper's demos that
+    starts pi_I, whose trials and pi_II wait on it, then MAML MIL, the longest training,
+    and BC, whose only dependent is the evaluation, last."""
+    measured = {}
     for name in names:
         made = complete_versions(out, name)
         if made and made[0][1].get("duration_s") is not None:
-            known[name] = float(made[0][1]["duration_s"])
-    typical = statistics.median(known.values()) if known else 1.0
+            measured[name] = float(made[0][1]["duration_s"])
+    typical = statistics.median(measured.values()) if measured else 1.0
+    weight = {name: measured.get(name, config.stages[name].expected_s or typical) for name in names}
     deps = {name: set(config.stages[name].deps.values()) for name in names}
     path: dict[str, float] = {}
     for name in reversed(names):  # dependency order reversed: dependents first
         below = [path[d] for d in names if name in deps[d]]
-        path[name] = known.get(name, typical) + max(below, default=0.0)
+        path[name] = weight[name] + max(below, default=0.0)
     depth: dict[str, int] = {}
     for name in names:
         depth[name] = 1 + max((depth[u] for u in deps[name] if u in depth), default=0)

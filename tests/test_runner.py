@@ -553,6 +553,39 @@ def test_the_longest_path_of_waiting_stages_starts_first(tmp_path):
     assert sorted(names, key=priority.get, reverse=True) == ["short", "long_a", "long_b", "long_c"]
 
 
+def test_expected_seconds_order_a_fresh_out_and_measured_ones_replace_them(tmp_path):
+    from pipeline.runner import _priorities
+
+    text = CHAINS.replace(
+        "  short:\n    fn: toy_source\n", "  short:\n    fn: toy_source\n    expected_s: 3600\n"
+    )
+    config, out = load_config(write(tmp_path, text)), tmp_path / "out"
+    names = list(config.stages)
+    assert config.stages["short"].expected_s == 3600.0
+    # no run in out yet: the declared hour outweighs the chain of three unknown stages
+    assert max(names, key=lambda n: _priorities(config, names, out)[n]) == "short"
+    # and it is in no version
+    (tmp_path / "plain").mkdir()
+    plain = stage_versions(load_config(write(tmp_path / "plain", CHAINS)))
+    assert stage_versions(config)["short"]["version"] == plain["short"]["version"]
+    run(config, out, quiet=True, log=lambda *_: None)
+    record = out / "short" / stage_versions(config)["short"]["version"] / "wtl_run.json"
+    record.write_text(json.dumps({**json.loads(record.read_text()), "duration_s": 0.001}))
+    for name in ("long_a", "long_b", "long_c"):
+        done = out / name / stage_versions(config)[name]["version"] / "wtl_run.json"
+        done.write_text(json.dumps({**json.loads(done.read_text()), "duration_s": 1.0}))
+    assert max(names, key=lambda n: _priorities(config, names, out)[n]) == "long_a"
+
+
+@pytest.mark.parametrize("bad", ["-1", "soon", "true"])
+def test_a_bad_expected_seconds_names_the_stage(tmp_path, bad):
+    text = CHAINS.replace(
+        "  short:\n    fn: toy_source\n", f"  short:\n    fn: toy_source\n    expected_s: {bad}\n"
+    )
+    with pytest.raises(ConfigError, match=r"stages\.short\.expected_s"):
+        load_config(write(tmp_path, text))
+
+
 def test_stage_code_edited_during_a_run_is_refused_in_a_worker(tmp_path):
     """A worker imports a stage's module when the stage's turn comes: an edit made after the
     run computed the versions is refused, not run under the old version."""
