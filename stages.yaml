@@ -255,6 +255,99 @@ stages:
     description: BC + SAC's success per trial budget against WTL's one trial (Table 1, Fig. 9)
     deps: {finetune: gripper_sac_finetune, rollouts: gripper_rollouts}
 
+  # Meta-World (docs/metaworld.md; not a default target): `wtl run --preset metaworld
+  # metaworld_eval`. Its tasks and splits are Meta-World's (ML10: 10 train, 5 held-out
+  # environments); the generic stages with the gripper's architecture as configuration.
+  metaworld_demos:
+    fn: metaworld_demos
+    description: Meta-World's scripted experts on its benchmark's tasks, 2 demos per task
+    params:
+      benchmark: ML10
+      train_goals: 40
+      val_goals: 10
+      test_goals: 50
+
+  metaworld_bc:
+    fn: train_policy
+    description: behaviour cloning on Meta-World, conditioned on nothing
+    deps: {demos: metaworld_demos}
+    params: &metaworld_train
+      policy: bc
+      steps: 8000
+      batch_tasks: 64
+      target_steps: 10
+      lr: 0.001
+      lr_schedule: cosine
+      seeds: [0, 1, 2]
+      snapshots: 4
+      log_every: 500
+      policy_config: &metaworld_policy
+        head: mdn
+        mdn_components: 10
+        hidden_dims: [256, 256]
+        layer_norm: true
+
+  metaworld_mil:
+    fn: train_policy
+    description: meta-imitation on Meta-World, a temporal-conv embedding of one demo
+    deps: {demos: metaworld_demos}
+    params:
+      <<: *metaworld_train
+      policy: mil
+      policy_config: {<<: *metaworld_policy, demo_embedding: temporal_conv}
+
+  metaworld_wtl_trial:
+    fn: train_policy
+    description: WTL Phase I policy pi_I on Meta-World (MIL that samples its MDN)
+    deps: {demos: metaworld_demos}
+    params:
+      <<: *metaworld_train
+      policy: wtl_trial
+      policy_config: {<<: *metaworld_policy, demo_embedding: temporal_conv}
+
+  metaworld_trials:
+    fn: collect_trials
+    description: pi_I's trials on every Meta-World meta-train task, per task and pi_I seed
+    deps: {demos: metaworld_demos, trial_policy: metaworld_wtl_trial}
+    params:
+      trials_per_task: 2
+      batch_envs: 32
+      conditioning_demo: any
+      seed: 0
+
+  metaworld_wtl:
+    fn: train_retrial
+    description: WTL Phase II policy pi_II on Meta-World (demo, trial and its rewards)
+    deps: {demos: metaworld_demos, trials: metaworld_trials}
+    params:
+      <<: *metaworld_train
+      policy: wtl
+      policy_config:
+        <<: *metaworld_policy
+        demo_embedding: temporal_conv
+        trial_embedding: temporal_conv
+        use_trial_success: true
+
+  metaworld_rollouts:
+    fn: meta_test_rollouts
+    description: meta-test protocol (Alg. 2) on Meta-World's held-out tasks
+    deps:
+      demos: metaworld_demos
+      bc: metaworld_bc
+      mil: metaworld_mil
+      wtl_trial: metaworld_wtl_trial
+      wtl: metaworld_wtl
+    params:
+      split: meta_test
+      curve_tasks: 20
+      batch_envs: 32
+      seed: 0
+
+  metaworld_eval:
+    fn: score_meta_test
+    description: results per Meta-World environment, paired differences
+    deps: {rollouts: metaworld_rollouts}
+
 presets:
   default: {}
   smoke:     # seconds; what the tests use
@@ -275,6 +368,22 @@ presets:
     gripper_wtl: *gripper_smoke
     gripper_rollouts: {curve_tasks: 4, batch_envs: 8}
     gripper_sac_finetune: {n_tasks: 2, budgets: [0, 2], eval_episodes: 2, batch_size: 32, workers: 1}
+    metaworld_demos: {benchmark: "ML1:reach-v3", train_goals: 4, val_goals: 1, test_goals: 2, batch_envs: 4}
+    metaworld_bc: &metaworld_smoke {steps: 20, batch_tasks: 4, seeds: [0, 1], snapshots: 2, log_every: 5}
+    metaworld_mil: *metaworld_smoke
+    metaworld_wtl_trial: *metaworld_smoke
+    metaworld_trials: {trials_per_task: 1, batch_envs: 4}
+    metaworld_wtl: *metaworld_smoke
+    metaworld_rollouts: {curve_tasks: 2, batch_envs: 4}
+  # Meta-World sized for 2 cores (docs/metaworld.md): ML10 with 20 + 5 goals per train
+  # environment and 10 per test one (50 meta-test tasks), 2 seeds. Sized by estimate from
+  # the smoke runs' step rates; not run at this size yet.
+  metaworld:
+    metaworld_demos: {train_goals: 20, val_goals: 5, test_goals: 10}
+    metaworld_bc: &metaworld_cpu {seeds: [0, 1]}
+    metaworld_mil: *metaworld_cpu
+    metaworld_wtl_trial: *metaworld_cpu
+    metaworld_wtl: *metaworld_cpu
   # The gripper vision pipeline (`wtl run --preset vision gripper_eval`): the same stages,
   # the scene camera in every dataset, policies that see the 100x100 view and the 7-D gripper
   # state (spatial-softmax keypoints; separate vision nets for the actor and the embeddings).

@@ -96,13 +96,13 @@ def test_editing_the_gripper_expert_leaves_every_reacher_stage_up_to_date(after_
 
 def test_editing_the_plots_makes_only_the_scoring_stages_stale(after_edit):
     rows = after_edit["plots"]
-    assert _stale(rows) == {"reacher_eval", "gripper_eval", "gripper_bc_sac"}
+    assert _stale(rows) == {"reacher_eval", "gripper_eval", "gripper_bc_sac", "metaworld_eval"}
     assert all(rows[name][1] == ["code changed"] for name in _stale(rows))
 
 
 def test_editing_the_interval_method_reruns_no_episode(after_edit):
     rows = after_edit["statistics"]
-    assert _stale(rows) == {"reacher_eval", "gripper_eval", "gripper_bc_sac"}
+    assert _stale(rows) == {"reacher_eval", "gripper_eval", "gripper_bc_sac", "metaworld_eval"}
 
 
 def test_editing_the_protocol_reruns_the_rollouts_and_what_reads_them(after_edit):

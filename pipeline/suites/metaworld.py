@@ -1,0 +1,167 @@
+"""The Meta-World suite: Meta-World's benchmark tasks (ML10, or ML1's goal variation of one
+environment) with the goal hidden and, per task, hand axes of the agent's own.
+
+Tasks and splits are Meta-World's: its benchmark's train tasks are meta-train (their last
+``val_goals`` goals per environment are meta_val, which Meta-World does not have) and its
+test tasks meta-test. A demonstrator has a hand of its own (each axis reversed with
+probability 0.5, independently of the task's), as the reacher's demonstrator has a body of its
+own: a demonstration shows the goal and the motion, and only a trial shows the agent's axes.
+``action`` is the imitation target in the agent's frame, ``demonstrator_action`` the command
+as the actor gave it (the reacher suite's convention).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from env.metaworld import (
+    ACT_DIM,
+    MAX_EPISODE_STEPS,
+    METAWORLD_ID,
+    OBS_DIM,
+    MetaWorldExpert,
+    MetaWorldTask,
+    benchmark_tasks,
+    goal_of,
+    metaworld,
+)
+from pipeline.episode_columns import BASE_DOCS, base_features, base_frames
+from pipeline.rollout import Episode
+from pipeline.seeds import stream_rng
+from pipeline.suites import Suite
+from pipeline.tasks import TaskRecord
+
+FPS = 80  # Meta-World's control rate (frame_skip 5 x 2.5 ms)
+ROBOT_TYPE = "wtl_metaworld_sawyer"
+STATE_NAMES = [
+    *(f"hand_{a}" for a in "xyz"),
+    "gripper_distance",
+    *(f"obj1_{a}" for a in ("x", "y", "z", "qw", "qx", "qy", "qz")),
+    *(f"obj2_{a}" for a in ("x", "y", "z", "qw", "qx", "qy", "qz")),
+    *(f"prev_{i}" for i in range(18)),
+    *(f"goal_{a}" for a in "xyz"),  # zeros: the goal is hidden
+]
+AXES = {"dtype": "bool", "shape": (3,), "names": ["x", "y", "z"]}
+ACTION = {"dtype": "float32", "shape": (ACT_DIM,), "names": ["dx", "dy", "dz", "grip"]}
+
+
+def metaworld_features(extra: dict[str, dict] | None = None, images: bool = False) -> dict:
+    if images:
+        raise ValueError("the Meta-World datasets have no images")
+    return {
+        **base_features({"dtype": "float32", "shape": (OBS_DIM,), "names": STATE_NAMES}, ACTION),
+        "reversed": AXES,
+        "demonstrator_action": ACTION,
+        "demonstrator_reversed": AXES,
+        **(extra or {}),
+    }
+
+
+FEATURE_DOCS = {
+    **BASE_DOCS,
+    "observation.state": "Meta-World's 39-D observation: hand, gripper, two objects' poses, "
+    "the previous frame's 18, the goal (zeros: hidden, as in its meta-learning benchmarks)",
+    "action": "hand motion xyz and gripper in [-1, 1] as the agent commands them (before the "
+    "task's axis reversal); in a demonstration, the agent's command for the same motion",
+    "next.reward": "1 on Meta-World's success (the episode then ends), else 0",
+    "next.success": "Meta-World's info['success'] after this step",
+    "reversed": "task fact: per hand axis, is the agent's command reversed",
+    "demonstrator_action": "the command as the episode's actor gave it: in a demonstration, "
+    "through the demonstrator's own hand (`demonstrator_reversed`); else equal to `action`",
+    "demonstrator_reversed": "per hand axis, was the actor's command reversed",
+}
+
+
+def agent_action(actions: np.ndarray, actor: MetaWorldTask, agent: MetaWorldTask) -> np.ndarray:
+    """The agent's command for the motion ``actor`` commanded (the signs are their own
+    inverse)."""
+    return actions * actor.action_signs * agent.action_signs
+
+
+def episode_frames(
+    episode: Episode, task: TaskRecord, k: int, env_task: MetaWorldTask | None = None, **extra
+) -> dict[str, np.ndarray]:
+    n = episode.length
+    agent = MetaWorldTask.from_any(task.facts)
+    actor = env_task or agent
+    frames = base_frames(episode, episode.observations, task, k)
+    frames["action"] = agent_action(episode.actions, actor, agent).astype(np.float32)
+    return {
+        **frames,
+        "reversed": np.tile(np.asarray(agent.reversed, dtype=bool), (n, 1)),
+        "demonstrator_action": episode.actions.astype(np.float32),
+        "demonstrator_reversed": np.tile(np.asarray(actor.reversed, dtype=bool), (n, 1)),
+        **extra,
+    }
+
+
+def _axes(rng: np.random.Generator) -> tuple[bool, bool, bool]:
+    return tuple(bool(b) for b in rng.random(3) < 0.5)
+
+
+def demonstrator_task(facts: dict, _k: int, rng: np.random.Generator) -> MetaWorldTask:
+    """The task in a demonstrator's own hand: each axis reversed with probability 0.5,
+    independently of the task's."""
+    return MetaWorldTask.from_any(facts).with_reversed(_axes(rng))
+
+
+def sample_tasks(
+    benchmark: str, benchmark_seed: int, goals: dict[str, int], seed: int
+) -> list[TaskRecord]:
+    """Meta-World's split of ``benchmark`` (its ``benchmark_seed``): per environment the first
+    ``goals["meta_train"]`` train goals, the last ``goals["meta_val"]`` as meta_val, and the
+    first ``goals["meta_test"]`` test goals; each task's hand axes from the ``tasks`` stream."""
+    split = benchmark_tasks(benchmark, benchmark_seed)
+    rng = stream_rng("tasks", seed)
+    chosen: list[tuple[str, str, np.ndarray]] = []
+    for name in dict.fromkeys(n for n, _ in split["train"]):
+        vecs = [v for n, v in split["train"] if n == name]
+        if goals["meta_train"] + goals["meta_val"] > len(vecs):
+            raise ValueError(f"{benchmark} {name}: {len(vecs)} train goals, asked for more")
+        chosen += [("meta_train", name, v) for v in vecs[: goals["meta_train"]]]
+        chosen += [("meta_val", name, v) for v in vecs[len(vecs) - goals["meta_val"] :]]
+    for name in dict.fromkeys(n for n, _ in split["test"]):
+        vecs = [v for n, v in split["test"] if n == name]
+        chosen += [("meta_test", name, v) for v in vecs[: goals["meta_test"]]]
+    order = {"meta_train": 0, "meta_val": 1, "meta_test": 2}
+    chosen.sort(key=lambda c: order[c[0]])  # splits in order, as the datasets keep them
+    records = []
+    for split_name, name, vec in chosen:
+        task = MetaWorldTask(name, tuple(vec), tuple(goal_of(name, vec)), _axes(rng))
+        task_id = len(records)
+        records.append(TaskRecord(task_id, split_name, task.to_dict(), describe(task_id, task)))
+    return records
+
+
+def describe(task_id: int, task: MetaWorldTask) -> str:
+    return f"metaworld task {task_id}: {task.describe()}"
+
+
+def sample_task(rng: np.random.Generator) -> dict:
+    """A fresh task for `wtl eval`: an ML10 environment, a goal from its own reset space."""
+    names = list(metaworld().env_dict.ML10_V3["train"]) + list(metaworld().env_dict.ML10_V3["test"])
+    name = names[int(rng.integers(len(names)))]
+    env = metaworld().env_dict.ALL_V3_ENVIRONMENTS[name]()
+    space = env._random_reset_space
+    vec = rng.uniform(space.low, space.high)
+    return MetaWorldTask(name, tuple(vec), tuple(goal_of(name, vec)), _axes(rng)).to_dict()
+
+
+SUITE = Suite(
+    name="metaworld",
+    env_id=METAWORLD_ID,
+    fps=FPS,
+    robot_type=ROBOT_TYPE,
+    max_steps=MAX_EPISODE_STEPS,
+    task_from_facts=MetaWorldTask.from_any,
+    features=metaworld_features,
+    feature_docs=FEATURE_DOCS,
+    episode_frames=episode_frames,
+    expert_policy=lambda tasks, _style_seeds: MetaWorldExpert().batch_policy(tasks),
+    metric="success_rate",
+    sample_task=sample_task,
+    group_of=lambda facts: str(facts["env_name"]),
+    demo_task=demonstrator_task,
+    agent_action=agent_action,
+    group_name="env",
+)

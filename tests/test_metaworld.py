@@ -1,0 +1,76 @@
+"""The Meta-World suite: metaworld 3.1 on MuJoCo 4 (one patched method), the expert through
+any hand, the demos stage's split and demonstrator hands, and the generic trials stage."""
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from pipeline.config import load_config
+from pipeline.lerobot_io import read_columns
+from pipeline.runner import run
+from pipeline.tasks import read_tasks
+
+
+@pytest.fixture(scope="module")
+def metaworld_smoke(tmp_path_factory):
+    out = tmp_path_factory.mktemp("metaworld")
+    config = load_config(ROOT / "stages.yaml", "smoke")
+    paths = run(config, out, ["metaworld_trials"], quiet=True, log=lambda *_: None)
+    return config, paths
+
+
+def test_the_expert_succeeds_through_a_reversed_hand_and_a_plain_policy_does_not():
+    from env.metaworld import MetaWorldEnv, MetaWorldExpert, MetaWorldTask, benchmark_tasks, goal_of
+
+    name, vec = benchmark_tasks("ML1:reach-v3", 0)["train"][0]
+    task = MetaWorldTask(name, tuple(vec), tuple(goal_of(name, vec)), (True, True, False))
+    outcomes = {}
+    for label, acting_as in [("expert", task), ("unaware", task.with_reversed((False,) * 3))]:
+        env = MetaWorldEnv(task)  # without the weld patch, MuJoCo 4 refuses this line
+        obs, _ = env.reset()
+        assert not obs[-3:].any()  # the goal is hidden
+        act = MetaWorldExpert().batch_policy([acting_as])
+        success = False
+        for step in range(150):
+            obs, reward, terminated, _, info = env.step(act(obs[None], step)[0])
+            if terminated:
+                success = info["is_success"] and reward == 1.0
+                break
+        outcomes[label] = success
+    # the expert commands through the task's hand; one that assumes plain axes misses
+    assert outcomes == {"expert": True, "unaware": False}
+
+
+def test_demos_follow_metaworlds_split_with_demonstrator_hands_of_their_own(metaworld_smoke):
+    config, paths = metaworld_smoke
+    params = config.stages["metaworld_demos"].params
+    header, tasks = read_tasks(paths["metaworld_demos"])
+    assert header["env_id"] == "wtl/MetaWorld-v0"
+    counts = {s: sum(t.split == s for t in tasks) for s in ("meta_train", "meta_val", "meta_test")}
+    assert counts == {
+        "meta_train": params["train_goals"],
+        "meta_val": params["val_goals"],
+        "meta_test": params["test_goals"],
+    }
+    # meta-test goals are Meta-World's test tasks: none is a train goal
+    train_goals = {tuple(t.facts["rand_vec"]) for t in tasks if t.split != "meta_test"}
+    assert not any(
+        tuple(t.facts["rand_vec"]) in train_goals for t in tasks if t.split == "meta_test"
+    )
+    cols = read_columns(
+        paths["metaworld_demos"],
+        ["action", "demonstrator_action", "reversed", "demonstrator_reversed", "next.success"],
+    )
+    signs = lambda axes: np.where(axes, -1.0, 1.0)  # noqa: E731
+    # `action` is the agent's command for the demonstrator's motion
+    expected = cols["demonstrator_action"][:, :3] * signs(cols["demonstrator_reversed"])
+    np.testing.assert_allclose(cols["action"][:, :3], expected * signs(cols["reversed"]))
+    assert (cols["demonstrator_reversed"] != cols["reversed"]).any()
+    assert cols["next.success"].any()
+
+
+def test_the_generic_trials_stage_runs_on_the_suite(metaworld_smoke):
+    _, paths = metaworld_smoke
+    header, tasks = read_tasks(paths["metaworld_trials"])
+    assert header["env_id"] == "wtl/MetaWorld-v0"
+    assert all(t.split == "meta_train" and t.episodes for t in tasks)
