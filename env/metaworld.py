@@ -16,6 +16,7 @@ commands move it.
 
 from __future__ import annotations
 
+import functools
 import pickle
 from dataclasses import dataclass
 from typing import Any
@@ -125,12 +126,22 @@ def benchmark_tasks(benchmark: str, seed: int) -> dict[str, list[tuple[str, np.n
     return {"train": unpack(bench.train_tasks), "test": unpack(bench.test_tasks)}
 
 
+@functools.cache
+def _scratch_env() -> MetaWorldEnv:
+    """One env per process for looking tasks up (building a Meta-World env takes a while)."""
+    return MetaWorldEnv()
+
+
 def goal_of(env_name: str, rand_vec: np.ndarray) -> np.ndarray:
     """Where a task's goal is: Meta-World places it at reset, from the task's ``rand_vec``."""
-    env = MetaWorldEnv()
-    task = MetaWorldTask(env_name, tuple(rand_vec), (0.0, 0.0, 0.0))
-    env.reset(options={"task": task})
+    env = _scratch_env()
+    env.reset(options={"task": MetaWorldTask(env_name, tuple(rand_vec), (0.0, 0.0, 0.0))})
     return env.inner._target_pos.copy()
+
+
+def reset_space(env_name: str):
+    """The box Meta-World draws an environment's ``rand_vec`` from."""
+    return _scratch_env().env(env_name)._random_reset_space
 
 
 class MetaWorldEnv(TaskSlot, gym.Env):
@@ -145,7 +156,8 @@ class MetaWorldEnv(TaskSlot, gym.Env):
         self._inner: dict[str, Any] = {}
         self.inner = None
 
-    def _env(self, env_name: str):
+    def env(self, env_name: str):
+        """The Meta-World env of ``env_name`` (built once per env instance)."""
         if env_name not in self._inner:
             classes = metaworld().env_dict.ALL_V3_ENVIRONMENTS
             if env_name not in classes:
@@ -160,7 +172,7 @@ class MetaWorldEnv(TaskSlot, gym.Env):
         if not self.task_given:
             raise ValueError("a Meta-World env needs a task (reset options or set_attr)")
         task = self.task
-        inner = self.inner = self._env(task.env_name)
+        inner = self.inner = self.env(task.env_name)
         data = {
             "env_cls": type(inner),
             "rand_vec": np.asarray(task.rand_vec),

@@ -24,6 +24,7 @@ from env.metaworld import (
     benchmark_tasks,
     goal_of,
     metaworld,
+    reset_space,
 )
 from pipeline.episode_columns import BASE_DOCS, base_features, base_frames
 from pipeline.rollout import Episode
@@ -141,8 +142,7 @@ def sample_task(rng: np.random.Generator) -> dict:
     """A fresh task for `wtl eval`: an ML10 environment, a goal from its own reset space."""
     names = list(metaworld().env_dict.ML10_V3["train"]) + list(metaworld().env_dict.ML10_V3["test"])
     name = names[int(rng.integers(len(names)))]
-    env = metaworld().env_dict.ALL_V3_ENVIRONMENTS[name]()
-    space = env._random_reset_space
+    space = reset_space(name)
     vec = rng.uniform(space.low, space.high)
     return MetaWorldTask(name, tuple(vec), tuple(goal_of(name, vec)), _axes(rng)).to_dict()
 
