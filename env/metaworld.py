@@ -108,6 +108,17 @@ class MetaWorldTask:
         flips = "".join("R" if r else "N" for r in self.reversed)
         return f"{self.env_name}, goal hidden, hand axes {flips}"
 
+    @classmethod
+    def draw(cls, rng: np.random.Generator) -> MetaWorldTask:
+        """A fresh task: an ML10 environment, a goal from its own reset space, hand axes."""
+        split = metaworld().env_dict.ML10_V3
+        names = [*split["train"], *split["test"]]
+        name = names[int(rng.integers(len(names)))]
+        space = reset_space(name)
+        vec = rng.uniform(space.low, space.high)
+        axes = tuple(bool(b) for b in rng.random(3) < 0.5)
+        return cls(name, tuple(vec), tuple(goal_of(name, vec)), axes)
+
 
 def benchmark_tasks(benchmark: str, seed: int) -> dict[str, list[tuple[str, np.ndarray]]]:
     """Meta-World's own task split: ``{"train": [(env_name, rand_vec)...], "test": ...}``.
@@ -169,8 +180,8 @@ class MetaWorldEnv(TaskSlot, gym.Env):
         super().reset(seed=seed)
         if options and options.get("task") is not None:
             self.task = MetaWorldTask.from_any(options["task"])
-        if not self.task_given:
-            raise ValueError("a Meta-World env needs a task (reset options or set_attr)")
+        if not self.task_given:  # a bare gym.make (lerobot-eval): a task from the seed
+            self.play_drawn(MetaWorldTask.draw(self.np_random))
         task = self.task
         inner = self.inner = self.env(task.env_name)
         data = {

@@ -74,3 +74,18 @@ def test_the_generic_trials_stage_runs_on_the_suite(metaworld_smoke):
     header, tasks = read_tasks(paths["metaworld_trials"])
     assert header["env_id"] == "wtl/MetaWorld-v0"
     assert all(t.split == "meta_train" and t.episodes for t in tasks)
+
+
+def test_a_bare_env_draws_its_task_from_the_reset_seed():
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+
+    import env.metaworld  # noqa: F401  (registers wtl/MetaWorld-v0)
+
+    bare = gym.make("wtl/MetaWorld-v0")  # as lerobot-eval makes it: no task given
+    drawn = []
+    for seed in (3, 3, 4):
+        bare.reset(seed=seed)
+        drawn.append(bare.unwrapped.task)
+    assert drawn[0] == drawn[1] and drawn[0] != drawn[2]
+    check_env(bare.unwrapped, skip_render_check=True)

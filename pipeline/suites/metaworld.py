@@ -23,8 +23,6 @@ from env.metaworld import (
     MetaWorldTask,
     benchmark_tasks,
     goal_of,
-    metaworld,
-    reset_space,
 )
 from pipeline.episode_columns import BASE_DOCS, base_features, base_frames
 from pipeline.rollout import Episode
@@ -138,15 +136,6 @@ def describe(task_id: int, task: MetaWorldTask) -> str:
     return f"metaworld task {task_id}: {task.describe()}"
 
 
-def sample_task(rng: np.random.Generator) -> dict:
-    """A fresh task for `wtl eval`: an ML10 environment, a goal from its own reset space."""
-    names = list(metaworld().env_dict.ML10_V3["train"]) + list(metaworld().env_dict.ML10_V3["test"])
-    name = names[int(rng.integers(len(names)))]
-    space = reset_space(name)
-    vec = rng.uniform(space.low, space.high)
-    return MetaWorldTask(name, tuple(vec), tuple(goal_of(name, vec)), _axes(rng)).to_dict()
-
-
 SUITE = Suite(
     name="metaworld",
     env_id=METAWORLD_ID,
@@ -159,7 +148,7 @@ SUITE = Suite(
     episode_frames=episode_frames,
     expert_policy=lambda tasks, _style_seeds: MetaWorldExpert().batch_policy(tasks),
     metric="success_rate",
-    sample_task=sample_task,
+    sample_task=lambda rng: MetaWorldTask.draw(rng).to_dict(),
     group_of=lambda facts: str(facts["env_name"]),
     demo_task=demonstrator_task,
     agent_action=agent_action,
