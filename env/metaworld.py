@@ -29,7 +29,7 @@ from gymnasium.envs.registration import register, registry
 from env.task_slot import TaskSlot
 
 OBS_DIM, ACT_DIM = 39, 4  # hand xyz, gripper, 2 objects' pose, the previous 18, goal xyz
-MAX_EPISODE_STEPS = 150  # Meta-World's is 500; its experts succeed within ~120 (docs)
+MAX_EPISODE_STEPS = 150  # Meta-World's is 500; its experts mostly succeed within ~120 (docs)
 METAWORLD_ID = "wtl/MetaWorld-v0"
 
 # Registered here, not in env/__init__.py, which every suite imports: adding this suite
