@@ -116,8 +116,12 @@ class MetaWorldTask:
         name = names[int(rng.integers(len(names)))]
         space = reset_space(name)
         vec = rng.uniform(space.low, space.high)
-        axes = tuple(bool(b) for b in rng.random(3) < 0.5)
-        return cls(name, tuple(vec), tuple(goal_of(name, vec)), axes)
+        return cls(name, tuple(vec), tuple(goal_of(name, vec)), draw_axes(rng))
+
+
+def draw_axes(rng: np.random.Generator) -> tuple[bool, bool, bool]:
+    """A hand: each axis x, y, z reversed with probability 1/2."""
+    return tuple(bool(b) for b in rng.random(3) < 0.5)
 
 
 def benchmark_tasks(benchmark: str, seed: int) -> dict[str, list[tuple[str, np.ndarray]]]:

@@ -330,7 +330,11 @@ def _priorities(config, names: list[str], out: Path) -> dict[str, tuple[float, i
         if made and made[0][1].get("duration_s") is not None:
             measured[name] = float(made[0][1]["duration_s"])
     typical = statistics.median(measured.values()) if measured else 1.0
-    weight = {name: measured.get(name, config.stages[name].expected_s or typical) for name in names}
+    declared = {name: config.stages[name].expected_s for name in names}
+    weight = {
+        name: measured.get(name, typical if declared[name] is None else declared[name])
+        for name in names
+    }
     deps = {name: set(config.stages[name].deps.values()) for name in names}
     path: dict[str, float] = {}
     for name in reversed(names):  # dependency order reversed: dependents first

@@ -22,13 +22,14 @@ from env.metaworld import (
     MetaWorldExpert,
     MetaWorldTask,
     benchmark_tasks,
+    draw_axes,
     goal_of,
 )
 from pipeline.episode_columns import BASE_DOCS, base_features, base_frames
 from pipeline.rollout import Episode
 from pipeline.seeds import stream_rng
 from pipeline.suites import Suite
-from pipeline.tasks import TaskRecord
+from pipeline.tasks import SPLITS, TaskRecord
 
 FPS = 80  # Meta-World's control rate (frame_skip 5 x 2.5 ms)
 ROBOT_TYPE = "wtl_metaworld_sawyer"
@@ -94,14 +95,10 @@ def episode_frames(
     }
 
 
-def _axes(rng: np.random.Generator) -> tuple[bool, bool, bool]:
-    return tuple(bool(b) for b in rng.random(3) < 0.5)
-
-
 def demonstrator_task(facts: dict, _k: int, rng: np.random.Generator) -> MetaWorldTask:
     """The task in a demonstrator's own hand: each axis reversed with probability 0.5,
     independently of the task's."""
-    return MetaWorldTask.from_any(facts).with_reversed(_axes(rng))
+    return MetaWorldTask.from_any(facts).with_reversed(draw_axes(rng))
 
 
 def sample_tasks(
@@ -122,11 +119,10 @@ def sample_tasks(
     for name in dict.fromkeys(n for n, _ in split["test"]):
         vecs = [v for n, v in split["test"] if n == name]
         chosen += [("meta_test", name, v) for v in vecs[: goals["meta_test"]]]
-    order = {"meta_train": 0, "meta_val": 1, "meta_test": 2}
-    chosen.sort(key=lambda c: order[c[0]])  # splits in order, as the datasets keep them
+    chosen.sort(key=lambda c: SPLITS.index(c[0]))  # splits in order, as the datasets keep them
     records = []
     for split_name, name, vec in chosen:
-        task = MetaWorldTask(name, tuple(vec), tuple(goal_of(name, vec)), _axes(rng))
+        task = MetaWorldTask(name, tuple(vec), tuple(goal_of(name, vec)), draw_axes(rng))
         task_id = len(records)
         records.append(TaskRecord(task_id, split_name, task.to_dict(), describe(task_id, task)))
     return records
