@@ -19,7 +19,6 @@ from __future__ import annotations
 import functools
 import pickle
 from dataclasses import dataclass
-from typing import Any
 
 import gymnasium as gym
 import mujoco
@@ -114,8 +113,7 @@ class MetaWorldTask:
         split = metaworld().env_dict.ML10_V3
         names = [*split["train"], *split["test"]]
         name = names[int(rng.integers(len(names)))]
-        space = reset_space(name)
-        vec = rng.uniform(space.low, space.high)
+        vec = draw_rand_vec(name, rng)
         return cls(name, tuple(vec), tuple(goal_of(name, vec)), draw_axes(rng))
 
 
@@ -154,9 +152,16 @@ def goal_of(env_name: str, rand_vec: np.ndarray) -> np.ndarray:
     return env.inner._target_pos.copy()
 
 
-def reset_space(env_name: str):
-    """The box Meta-World draws an environment's ``rand_vec`` from."""
-    return _scratch_env().env(env_name)._random_reset_space
+def draw_rand_vec(env_name: str, rng: np.random.Generator) -> np.ndarray:
+    """A goal variation of ``env_name`` as Meta-World draws its benchmarks' (an unfrozen
+    reset): its resets redraw until the scene is valid (say, the object away from the goal),
+    so a vector drawn uniformly from the reset space and then frozen can make reset loop
+    forever."""
+    inner = _scratch_env().env(env_name)
+    inner._freeze_rand_vec, inner._set_task_called, inner.seeded_rand_vec = False, True, True
+    inner.seed(int(rng.integers(2**31)))  # its reset ignores a seed argument
+    inner.reset()
+    return np.array(inner._last_rand_vec, dtype=np.float64)
 
 
 class MetaWorldEnv(TaskSlot, gym.Env):
@@ -168,17 +173,25 @@ class MetaWorldEnv(TaskSlot, gym.Env):
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
         self.task = None if task is None else MetaWorldTask.from_any(task)
-        self._inner: dict[str, Any] = {}
-        self.inner = None
+        self.inner, self.inner_name = None, None
 
     def env(self, env_name: str):
-        """The Meta-World env of ``env_name`` (built once per env instance)."""
-        if env_name not in self._inner:
+        """The Meta-World env of ``env_name``: the one held, or a new one in its place. One at
+        a time, because each holds ~19 MB: every ML10 environment kept in each of a stage's
+        32 sub-envs was 9.3 GB (480 envs); a rebuild costs ~30 ms, and a sub-env's tasks
+        come grouped by environment, so rebuilds are rare."""
+        if self.inner is None or self.inner_name != env_name:
             classes = metaworld().env_dict.ALL_V3_ENVIRONMENTS
             if env_name not in classes:
                 raise ValueError(f"unknown Meta-World environment {env_name!r}")
-            self._inner[env_name] = classes[env_name]()
-        return self._inner[env_name]
+            self.close()
+            self.inner, self.inner_name = classes[env_name](), env_name
+        return self.inner
+
+    def close(self):
+        if self.inner is not None:
+            self.inner.close()
+            self.inner = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -187,7 +200,7 @@ class MetaWorldEnv(TaskSlot, gym.Env):
         if not self.task_given:  # a bare gym.make (lerobot-eval): a task from the seed
             self.play_drawn(MetaWorldTask.draw(self.np_random))
         task = self.task
-        inner = self.inner = self.env(task.env_name)
+        inner = self.env(task.env_name)
         data = {
             "env_cls": type(inner),
             "rand_vec": np.asarray(task.rand_vec),

@@ -89,3 +89,27 @@ def test_a_bare_env_draws_its_task_from_the_reset_seed():
         drawn.append(bare.unwrapped.task)
     assert drawn[0] == drawn[1] and drawn[0] != drawn[2]
     check_env(bare.unwrapped, skip_render_check=True)
+
+
+@pytest.mark.timeout(120)
+def test_drawn_tasks_reset_and_an_env_holds_one_metaworld_env_at_a_time():
+    import gc
+
+    from metaworld.sawyer_xyz_env import SawyerXYZEnv
+
+    from env.metaworld import MetaWorldEnv, MetaWorldTask
+
+    # goals drawn as Meta-World draws them: a vector drawn uniformly from the reset space
+    # and frozen made some resets loop forever (this loop did not end in 300 s)
+    rng = np.random.default_rng(0)
+    tasks = [MetaWorldTask.draw(rng) for _ in range(40)]
+    assert len({t.env_name for t in tasks}) >= 5
+    gc.collect()
+    before = sum(isinstance(o, SawyerXYZEnv) for o in gc.get_objects())
+    env = MetaWorldEnv()
+    for task in tasks:
+        obs, _ = env.reset(options={"task": task})
+        np.testing.assert_allclose(env.inner._target_pos, task.goal)
+    gc.collect()
+    # one Meta-World env per wtl env, whatever environments its tasks came from
+    assert sum(isinstance(o, SawyerXYZEnv) for o in gc.get_objects()) - before == 1
