@@ -30,11 +30,14 @@ from env.task_slot import TaskSlot
 OBS_DIM, ACT_DIM = 39, 4  # hand xyz, gripper, 2 objects' pose, the previous 18, goal xyz
 MAX_EPISODE_STEPS = 150  # Meta-World's is 500; its experts mostly succeed within ~120 (docs)
 METAWORLD_ID = "wtl/MetaWorld-v0"
+# The id the pipeline makes it by (the datasets' `env_id`): gymnasium imports the module
+# before its "module:id" lookup, so any process can make it, one that has imported no suite
+# (a training seed's own process) too.
+METAWORLD_ENV = f"env.metaworld:{METAWORLD_ID}"
 
 # Registered here, not in env/__init__.py, which every suite imports: adding this suite
-# leaves the reacher's and the gripper's stage versions as they were. The pipeline reaches
-# it through pipeline.suites (which imports every suite module); a user through
-# `import env.metaworld` or gym.make("env.metaworld:wtl/MetaWorld-v0").
+# leaves the reacher's and the gripper's stage versions as they were. A user reaches it by
+# `import env.metaworld` or gym.make(METAWORLD_ENV).
 if METAWORLD_ID not in registry:
     register(
         id=METAWORLD_ID,

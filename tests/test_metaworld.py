@@ -45,7 +45,7 @@ def test_demos_follow_metaworlds_split_with_demonstrator_hands_of_their_own(meta
     config, paths = metaworld_smoke
     params = config.stages["metaworld_demos"].params
     header, tasks = read_tasks(paths["metaworld_demos"])
-    assert header["env_id"] == "wtl/MetaWorld-v0"
+    assert header["env_id"] == "env.metaworld:wtl/MetaWorld-v0"
     counts = {s: sum(t.split == s for t in tasks) for s in ("meta_train", "meta_val", "meta_test")}
     assert counts == {
         "meta_train": params["train_goals"],
@@ -72,8 +72,30 @@ def test_demos_follow_metaworlds_split_with_demonstrator_hands_of_their_own(meta
 def test_the_generic_trials_stage_runs_on_the_suite(metaworld_smoke):
     _, paths = metaworld_smoke
     header, tasks = read_tasks(paths["metaworld_trials"])
-    assert header["env_id"] == "wtl/MetaWorld-v0"
+    assert header["env_id"] == "env.metaworld:wtl/MetaWorld-v0"
     assert all(t.split == "meta_train" and t.episodes for t in tasks)
+
+
+def test_a_process_that_imported_no_suite_makes_the_env_by_the_datasets_env_id(
+    metaworld_smoke,
+):
+    import json
+    import subprocess
+    import sys
+
+    # a training seed's process imports the generic stage only, then makes the env to read
+    # its action box (train_policy.action_bounds): by the bare registry id that failed
+    _, paths = metaworld_smoke
+    env_id = read_tasks(paths["metaworld_demos"])[0]["env_id"]
+    code = (
+        "import json, sys; from pipeline.rollout import make_vector_env; "
+        "e = make_vector_env(sys.argv[1], 1); print(json.dumps(e.single_action_space.shape))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code, env_id], cwd=ROOT, capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == [4]
 
 
 def test_a_bare_env_draws_its_task_from_the_reset_seed():

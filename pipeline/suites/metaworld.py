@@ -17,7 +17,7 @@ import numpy as np
 from env.metaworld import (
     ACT_DIM,
     MAX_EPISODE_STEPS,
-    METAWORLD_ID,
+    METAWORLD_ENV,
     OBS_DIM,
     MetaWorldExpert,
     MetaWorldTask,
@@ -134,7 +134,7 @@ def describe(task_id: int, task: MetaWorldTask) -> str:
 
 SUITE = Suite(
     name="metaworld",
-    env_id=METAWORLD_ID,
+    env_id=METAWORLD_ENV,
     fps=FPS,
     robot_type=ROBOT_TYPE,
     max_steps=MAX_EPISODE_STEPS,
