@@ -369,7 +369,7 @@ presets:
     gripper_wtl: *gripper_smoke
     gripper_rollouts: {curve_tasks: 4, batch_envs: 8}
     gripper_sac_finetune: {n_tasks: 2, budgets: [0, 2], eval_episodes: 2, batch_size: 32, workers: 1}
-    metaworld_demos: {benchmark: "ML1:reach-v3", train_goals: 4, val_goals: 1, test_goals: 2, batch_envs: 4}
+    metaworld_demos: {benchmark: "ML1:reach-v3", train_goals: 2, val_goals: 1, test_goals: 1, hands_per_goal: 2, batch_envs: 4}
     metaworld_bc: &metaworld_smoke {steps: 20, batch_tasks: 4, seeds: [0, 1], snapshots: 2, log_every: 5}
     metaworld_mil: *metaworld_smoke
     metaworld_wtl_trial: *metaworld_smoke
@@ -382,6 +382,15 @@ presets:
   metaworld:
     metaworld_demos: {train_goals: 20, val_goals: 5, test_goals: 10}
     metaworld_bc: &metaworld_cpu {seeds: [0, 1]}
+    metaworld_mil: *metaworld_cpu
+    metaworld_wtl_trial: *metaworld_cpu
+    metaworld_wtl: *metaworld_cpu
+  # Meta-World ML1 (goal variation of reach-v3, docs/metaworld.md): 40 + 10 train goals and
+  # 20 test goals, each goal 8 tasks with hand axes of their own; 2 seeds
+  metaworld_ml1:
+    metaworld_demos:
+      {benchmark: "ML1:reach-v3", train_goals: 40, val_goals: 10, test_goals: 20, hands_per_goal: 8}
+    metaworld_bc: *metaworld_cpu
     metaworld_mil: *metaworld_cpu
     metaworld_wtl_trial: *metaworld_cpu
     metaworld_wtl: *metaworld_cpu

@@ -47,11 +47,18 @@ def test_demos_follow_metaworlds_split_with_demonstrator_hands_of_their_own(meta
     header, tasks = read_tasks(paths["metaworld_demos"])
     assert header["env_id"] == "env.metaworld:wtl/MetaWorld-v0"
     counts = {s: sum(t.split == s for t in tasks) for s in ("meta_train", "meta_val", "meta_test")}
-    assert counts == {
-        "meta_train": params["train_goals"],
-        "meta_val": params["val_goals"],
-        "meta_test": params["test_goals"],
+    hands = params["hands_per_goal"]
+    assert hands > 1 and counts == {
+        "meta_train": params["train_goals"] * hands,
+        "meta_val": params["val_goals"] * hands,
+        "meta_test": params["test_goals"] * hands,
     }
+    # each goal is `hands` tasks with hand axes of their own
+    by_goal: dict[tuple, list] = {}
+    for t in tasks:
+        by_goal.setdefault(tuple(t.facts["rand_vec"]), []).append(tuple(t.facts["reversed"]))
+    assert all(len(axes) == hands for axes in by_goal.values())
+    assert any(len(set(axes)) > 1 for axes in by_goal.values())
     # meta-test goals are Meta-World's test tasks: none is a train goal
     train_goals = {tuple(t.facts["rand_vec"]) for t in tasks if t.split != "meta_test"}
     assert not any(

@@ -21,6 +21,7 @@ class MetaWorldDemosParams:
     train_goals: Positive = 40
     val_goals: Count = 10  # the last train goals: Meta-World has no meta_val
     test_goals: Positive = 50
+    hands_per_goal: Positive = 1  # tasks per goal, each with its own hand axes
     demos_per_task: Annotated[int, AtLeast(2)] = 2
     batch_envs: Positive = 32
     seed: Count = 0
@@ -33,7 +34,9 @@ def metaworld_demos(params: MetaWorldDemosParams, ctx) -> None:
         "meta_val": params.val_goals,
         "meta_test": params.test_goals,
     }
-    tasks = sample_tasks(params.benchmark, params.benchmark_seed, goals, params.seed)
+    tasks = sample_tasks(
+        params.benchmark, params.benchmark_seed, goals, params.seed, params.hands_per_goal
+    )
     run = record_demonstrations(
         ctx, SUITE, tasks, params.demos_per_task, params.batch_envs, params.seed
     )
@@ -60,6 +63,7 @@ def metaworld_demos(params: MetaWorldDemosParams, ctx) -> None:
             "benchmark": params.benchmark,
             "demonstrations per task": params.demos_per_task,
             "tasks": len(tasks),
+            "tasks per goal (hand axes of their own)": params.hands_per_goal,
             "failed demonstrations re-recorded (new reset seed)": run.retried,
         },
         tags=["metaworld", "demonstrations", "manipulation"],

@@ -102,11 +102,13 @@ def demonstrator_task(facts: dict, _k: int, rng: np.random.Generator) -> MetaWor
 
 
 def sample_tasks(
-    benchmark: str, benchmark_seed: int, goals: dict[str, int], seed: int
+    benchmark: str, benchmark_seed: int, goals: dict[str, int], seed: int, hands: int = 1
 ) -> list[TaskRecord]:
     """Meta-World's split of ``benchmark`` (its ``benchmark_seed``): per environment the first
     ``goals["meta_train"]`` train goals, the last ``goals["meta_val"]`` as meta_val, and the
-    first ``goals["meta_test"]`` test goals; each task's hand axes from the ``tasks`` stream."""
+    first ``goals["meta_test"]`` test goals; each goal is ``hands`` tasks, each with its own
+    hand axes from the ``tasks`` stream (ML1 has 50 train goals: with 8 hands per goal its
+    meta-train tasks are many enough to learn how a trial reveals the axes)."""
     split = benchmark_tasks(benchmark, benchmark_seed)
     rng = stream_rng("tasks", seed)
     chosen: list[tuple[str, str, np.ndarray]] = []
@@ -122,9 +124,11 @@ def sample_tasks(
     chosen.sort(key=lambda c: SPLITS.index(c[0]))  # splits in order, as the datasets keep them
     records = []
     for split_name, name, vec in chosen:
-        task = MetaWorldTask(name, tuple(vec), tuple(goal_of(name, vec)), draw_axes(rng))
-        task_id = len(records)
-        records.append(TaskRecord(task_id, split_name, task.to_dict(), describe(task_id, task)))
+        goal = tuple(goal_of(name, vec))
+        for _ in range(hands):
+            task = MetaWorldTask(name, tuple(vec), goal, draw_axes(rng))
+            task_id = len(records)
+            records.append(TaskRecord(task_id, split_name, task.to_dict(), describe(task_id, task)))
     return records
 
 
