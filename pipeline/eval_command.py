@@ -53,7 +53,7 @@ class PolicyArgs:
 
 @dataclass
 class EnvArgs:
-    type: str = "reacher"  # a suite: reacher or gripper (or wtl_reacher, wtl_gripper)
+    type: str = "reacher"  # a suite: reacher, gripper or metaworld (or wtl_reacher, ...)
 
 
 @dataclass
