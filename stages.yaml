@@ -376,9 +376,9 @@ presets:
     metaworld_trials: {trials_per_task: 1, batch_envs: 4}
     metaworld_wtl: *metaworld_smoke
     metaworld_rollouts: {curve_tasks: 2, batch_envs: 4}
-  # Meta-World sized for 2 cores (docs/metaworld.md): ML10 with 20 + 5 goals per train
-  # environment and 10 per test one (50 meta-test tasks), 2 seeds. Sized by estimate from
-  # the smoke runs' step rates; not run at this size yet.
+  # Meta-World ML10 sized for 2 cores (docs/metaworld.md): 20 + 5 goals per train
+  # environment and 10 per test one (50 meta-test tasks), 2 seeds: 22 min here; every learned
+  # policy scores 0 on its held-out environments at this size.
   metaworld:
     metaworld_demos: {train_goals: 20, val_goals: 5, test_goals: 10}
     metaworld_bc: &metaworld_cpu {seeds: [0, 1]}
@@ -386,7 +386,7 @@ presets:
     metaworld_wtl_trial: *metaworld_cpu
     metaworld_wtl: *metaworld_cpu
   # Meta-World ML1 (goal variation of reach-v3, docs/metaworld.md): 40 + 10 train goals and
-  # 20 test goals, each goal 8 tasks with hand axes of their own; 2 seeds
+  # 20 test goals, each goal 8 tasks with hand axes of their own; 2 seeds: 21 min here
   metaworld_ml1:
     metaworld_demos:
       {benchmark: "ML1:reach-v3", train_goals: 40, val_goals: 10, test_goals: 20, hands_per_goal: 8}
