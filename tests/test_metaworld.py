@@ -134,11 +134,11 @@ def test_drawn_tasks_reset_and_an_env_holds_one_metaworld_env_at_a_time():
     tasks = [MetaWorldTask.draw(rng) for _ in range(40)]
     assert len({t.env_name for t in tasks}) >= 5
     gc.collect()
-    before = sum(isinstance(o, SawyerXYZEnv) for o in gc.get_objects())
+    before = sum(issubclass(type(o), SawyerXYZEnv) for o in gc.get_objects())
     env = MetaWorldEnv()
     for task in tasks:
         obs, _ = env.reset(options={"task": task})
         np.testing.assert_allclose(env.inner._target_pos, task.goal)
     gc.collect()
     # one Meta-World env per wtl env, whatever environments its tasks came from
-    assert sum(isinstance(o, SawyerXYZEnv) for o in gc.get_objects()) - before == 1
+    assert sum(issubclass(type(o), SawyerXYZEnv) for o in gc.get_objects()) - before == 1
