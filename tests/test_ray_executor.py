@@ -16,6 +16,8 @@ from pipeline.lineage import TMP_PREFIX, is_complete
 from pipeline.runner import run, stage_versions
 
 ROOT = Path(__file__).resolve().parent.parent
+# one xdist worker runs them all, around one module-scoped local cluster
+pytestmark = pytest.mark.xdist_group("ray")
 
 
 @pytest.fixture(scope="module")
