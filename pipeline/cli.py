@@ -110,7 +110,7 @@ def cmd_push(args: argparse.Namespace) -> int:
     try:
         print(
             push(
-                load_config(args.config, args.preset),
+                load_config(args.config, args.preset, cached=True),
                 args.out,
                 args.stage,
                 args.repo_id,
@@ -127,7 +127,7 @@ def cmd_pull(args: argparse.Namespace) -> int:
     from pipeline.remotes import SyncError
     from pipeline.sync import pull
 
-    config = load_config(args.config, args.preset)
+    config = load_config(args.config, args.preset, cached=True)
     try:
         _, report = pull(config, args.out, args.repo_id, args.revision, args.remote)
     except SyncError as err:

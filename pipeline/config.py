@@ -103,7 +103,8 @@ def load_config(
     ``cached``: reuse the result of an earlier validation of the same file, preset and code
     (see ``pipeline.config_cache``) instead of importing every stage module, torch and
     lerobot to validate again: what lets `wtl status` answer in well under a second. Only
-    commands that read the pipeline (status, stages, gc) ask for it; `wtl run` validates.
+    commands that read the pipeline's versions and run no stage (status, stages, gc, push,
+    pull) ask for it; `wtl run` validates.
     """
     path = Path(path)
     where = str(path)
