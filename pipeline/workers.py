@@ -239,6 +239,17 @@ def _pool_for_pieces(
     return WorkerPool(min(local_size, jobs), threads, preload, on_progress)
 
 
+def balanced_workers(jobs: int, processes: int) -> int:
+    """How many workers run ``jobs`` equal jobs on ``processes`` cores: as few rounds as up to
+    twice ``processes`` workers allow, and the jobs spread evenly over them, so that no round
+    leaves a core idle. 3 seeds on 2 cores: 3 workers (in 2, the second round has one core
+    idle; one-thread processes share a core without the slowdown of a multi-threaded one);
+    5 seeds: 3 workers, rounds of 3 and 2 (4 workers: rounds of 4 and 1, the last seed alone
+    for a whole round: 3 seed-times instead of 2.5)."""
+    rounds = max(1, -(-jobs // (2 * processes)))
+    return max(1, -(-jobs // rounds))
+
+
 def map_jobs(
     fn: Callable[..., Any],
     jobs: list[tuple],
@@ -246,14 +257,11 @@ def map_jobs(
     on_progress: Callable[..., None] = lambda n, **postfix: None,
 ) -> list[Any]:
     """``fn(*job, progress)`` for every job, the results in the jobs' order: one after another
-    in this process when ``processes`` is 1 or there is one job, else side by side in up to
-    twice ``processes`` workers at this process's torch thread count (so the same sums, the
-    same results). Twice: 3 seeds on 2 cores in 2 processes take two rounds, the second with
-    a core idle; in 3 they share the cores and end together (one-thread processes share a
-    core without the slowdown of a multi-threaded one). Under the Ray executor every job is a
-    Ray task and Ray places them by their CPUs. ``progress(n, **postfix)`` reaches
-    ``on_progress`` from either. The first failure is raised once the jobs already running
-    have ended."""
+    in this process when ``processes`` is 1 or there is one job, else side by side in
+    ``balanced_workers`` workers at this process's torch thread count (so the same sums, the
+    same results). Under the Ray executor every job is a Ray task and Ray places them by
+    their CPUs. ``progress(n, **postfix)`` reaches ``on_progress`` from either. The first
+    failure is raised once the jobs already running have ended."""
     if processes <= 1 or len(jobs) <= 1:
         return [fn(*job, on_progress) for job in jobs]
     torch = sys.modules.get("torch")
@@ -265,7 +273,7 @@ def map_jobs(
     waiting = list(enumerate(jobs))
     with _pool_for_pieces(
         len(jobs),
-        2 * processes,
+        balanced_workers(len(jobs), processes),
         threads,
         preload=(fn.__module__,),  # as the pool starts: the code this process checked
         on_progress=lambda _key, n, **postfix: on_progress(n, **postfix),

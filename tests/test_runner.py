@@ -468,6 +468,20 @@ def test_map_jobs_runs_three_jobs_at_once_on_two_processes(tmp_path):
     assert map_jobs(meets, [(str(tmp_path), 3)] * 3, 2) == [True, True, True]
 
 
+def test_balanced_workers_leave_no_core_idle_in_the_last_round():
+    """(jobs, cores) -> workers: the fewest rounds of at most twice the cores, evenly filled.
+    5 seeds on 2 cores in 4 workers would leave the fifth alone for a round."""
+    from pipeline.workers import balanced_workers
+
+    cases = {(3, 2): 3, (4, 2): 4, (5, 2): 3, (6, 2): 3, (7, 2): 4, (8, 2): 4, (10, 2): 4}
+    assert {case: balanced_workers(*case) for case in cases} == cases
+    assert balanced_workers(5, 4) == 5 and balanced_workers(2, 1) == 2
+    for jobs in range(2, 13):  # up to 3 rounds on 2 cores: the last keeps both busy
+        workers = balanced_workers(jobs, 2)
+        last = jobs - (-(-jobs // workers) - 1) * workers
+        assert workers <= 4 and last >= 2, (jobs, workers)
+
+
 def test_jobs_and_threads_must_be_positive(tmp_path, capsys):
     path = write(tmp_path)
     for flag in ("--jobs", "--threads"):
