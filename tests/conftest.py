@@ -13,22 +13,6 @@ os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")
 os.environ.setdefault("MUJOCO_GL", "egl")
 sys.path.insert(0, str(Path(__file__).parent))
 
-# The files that hold the suite's longest tests (30-75 s each on 2 cores), run first: under
-# xdist's two workers the short tests then fill in around them, instead of one worker ending
-# alone on a long test that happened to be collected last.
-LONGEST_FIRST = (
-    "test_viz_browser.py",
-    "test_ray_executor.py",
-    "test_reacher_pipeline.py",
-    "test_lerobot_plugins.py",
-    "test_sync.py",
-)
-
-
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
-    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: files stay whole
-
 
 @pytest.fixture(scope="session")
 def smoke_demos(tmp_path_factory):

@@ -128,7 +128,7 @@ def test_killed_stage_is_not_taken_for_finished(tmp_path):
         run(load_config({str(path)!r}), {str(out)!r}, ["source"], quiet=True)
     """)
     proc = subprocess.Popen([sys.executable, "-c", script], cwd=tmp_path)
-    deadline = time.time() + 30
+    deadline = time.time() + 120  # the process imports lerobot first: slow beside other tests
     while not list(out.glob("source/.tmp-*/partial.txt")) and time.time() < deadline:
         time.sleep(0.05)
     assert list(out.glob("source/.tmp-*/partial.txt")), "stage never started"
