@@ -29,6 +29,11 @@ from typing import Any
 # Ray >= 2.44 rebuilds the driver's `uv run` environment for every worker unless told not to;
 # ours run in the venv they were started from (the same interpreter, the same packages)
 os.environ.setdefault("RAY_ENABLE_UV_RUN_RUNTIME_ENV", "0")
+# Ray starts its workers at niceness 15 by default, so beside any normal-priority job a stage
+# under Ray got a sliver of the CPU (one Ray test: 602 s beside a busy run, 31 s alone). At 0,
+# a worker keeps the niceness of the process that started the cluster, as the local
+# executor's do; a cluster of `ray start` has the niceness its own environment gives it
+os.environ.setdefault("RAY_worker_niceness", "0")
 
 import ray  # noqa: E402
 from ray.exceptions import RayError, RayTaskError  # noqa: E402

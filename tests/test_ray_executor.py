@@ -30,6 +30,15 @@ def ray_cluster():
     ray.shutdown()
 
 
+def test_ray_workers_run_at_the_drivers_niceness_not_rays_15(ray_cluster):
+    @ray_cluster.remote
+    def niceness() -> int:
+        return os.nice(0)
+
+    # Ray's default (15) made every stage yield to any other job on the machine
+    assert ray_cluster.get(niceness.remote()) == os.nice(0)
+
+
 def _data_files(root: Path) -> dict[str, bytes]:
     """Every file a stage made, but the run's own record (times, which differ per run)."""
     return {
