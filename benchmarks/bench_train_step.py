@@ -21,14 +21,17 @@ from policies.contextual.context import to_tensors
 from policies.factory import make_policy
 
 
-def synthetic_banks(n_tasks: int = 2000, horizon: int = 50):
+def synthetic_banks(
+    n_tasks: int = 2000, horizon: int = 50, state_dim: int = 12, action_dim: int = 2
+):
+    """Demos (2 per task) and trials (1 per task) of random numbers with a suite's shapes."""
     rng = np.random.default_rng(0)
     n = 2 * n_tasks
 
     def bank(episodes, columns, tasks):
         return EpisodeBank(
-            states=rng.standard_normal((episodes, horizon, 12)).astype(np.float32),
-            actions=rng.uniform(-1, 1, (episodes, horizon, 2)).astype(np.float32),
+            states=rng.standard_normal((episodes, horizon, state_dim)).astype(np.float32),
+            actions=rng.uniform(-1, 1, (episodes, horizon, action_dim)).astype(np.float32),
             rewards=-rng.random((episodes, horizon)).astype(np.float32),
             lengths=np.full(episodes, horizon),
             success=np.zeros(episodes, bool),
