@@ -256,6 +256,20 @@ stages:
     description: BC + SAC's success per trial budget against WTL's one trial (Table 1, Fig. 9)
     deps: {finetune: gripper_sac_finetune, rollouts: gripper_rollouts}
 
+  # The CPU vision path (`wtl run --preset vision_cpu gripper_eval`, docs/vision.md): a
+  # keypoint encoder trained once on the meta-train frames, frozen; the datasets' frames as
+  # keypoints; the state-space policies on [gripper state, keypoints]. Not a default target:
+  # in the default preset the demos have no camera.
+  gripper_keypoint_encoder:
+    fn: train_keypoint_encoder
+    description: a spatial autoencoder on the meta-train demos' frames (2-D keypoints)
+    deps: {demos: gripper_demos}
+
+  gripper_keypoint_demos:
+    fn: encode_keypoints
+    description: the gripper demos with their frames as keypoints (observation.keypoints)
+    deps: {episodes: gripper_demos, encoder: gripper_keypoint_encoder}
+
   # Meta-World (docs/metaworld.md; not a default target): `wtl run --preset metaworld
   # metaworld_eval`. Its tasks and splits are Meta-World's (ML10: 10 train, 5 held-out
   # environments); the generic stages with the gripper's architecture as configuration.
@@ -427,6 +441,39 @@ presets:
         use_trial_success: true
     # the MAML baseline is state-space only: not part of the vision evaluation
     gripper_rollouts: {curve_tasks: 8, batch_envs: 16, deps: {mil_maml: null}}
+  # Vision on 2 CPU cores (docs/vision.md): the 768 tasks' demos with the camera, a frozen
+  # keypoint encoder, and the default preset's state-space policies on the 7 gripper values
+  # and 16 keypoints (never the objects' true poses), 2 seeds, 1 trial per task
+  vision_cpu:
+    gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}
+    gripper_keypoint_encoder: {keypoints: 16, steps: 2000}
+    gripper_bc: &keypoint_train
+      seeds: [0, 1]
+      deps: {demos: gripper_keypoint_demos}
+      policy_config: &keypoint_policy
+        <<: *gripper_policy
+        state_dims: &keypoint_dims [0, 1, 2, 3, 4, 5, 6, 25, 26, 27, 28, 29, 30, 31, 32, 33,
+          34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54,
+          55, 56]
+    gripper_mil:
+      <<: *keypoint_train
+      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
+    gripper_wtl_trial:
+      <<: *keypoint_train
+      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv, mdn_components: 20}
+    gripper_trials: {trials_per_task: 1, batch_envs: 32, deps: {demos: gripper_keypoint_demos}}
+    gripper_wtl:
+      <<: *keypoint_train
+      deps: {demos: gripper_keypoint_demos}
+      policy_config:
+        <<: *keypoint_policy
+        demo_embedding: temporal_conv
+        trial_embedding: temporal_conv
+        use_trial_success: true
+    gripper_rollouts:
+      batch_envs: 40
+      curve_tasks: 8
+      deps: {demos: gripper_keypoint_demos, mil_maml: null}
   # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
   vision_paper:
     gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}

@@ -21,6 +21,9 @@ from policies.contextual.episodes import PaddedEpisodes
 
 STATE, ACTION, REWARD, SUCCESS = "observation.state", "action", "next.reward", "next.success"
 DEMONSTRATOR_ACTION = "demonstrator_action"  # a suite's actions in the actor's own body
+# a camera's frames as keypoints (pipeline/stages/encode_keypoints.py): policies see them
+# after the state, so state-space policies read them through ``state_dims``
+KEYPOINTS = "observation.keypoints"
 
 
 @dataclass(kw_only=True)
@@ -45,12 +48,14 @@ class EpisodeBank(PaddedEpisodes):
 def load_episode_bank(root: Path, extra: tuple[str, ...] = (), images: bool = False) -> EpisodeBank:
     """All episodes of a wtl episode dataset. ``extra``: per-frame columns to keep per episode
     (their first frame's value, e.g. ``task_id``, ``cond_episode_index``); ``images``: decode
-    the dataset's camera video into the policies' views (the suite's ``policy_view``)."""
+    the dataset's camera video into the policies' views (the suite's ``policy_view``).
+    A dataset with ``observation.keypoints`` has them in ``states`` after the state."""
     root = Path(root)
     header, tasks = read_tasks(root)
     info = json.loads((root / "meta" / "info.json").read_text())
     shown = [DEMONSTRATOR_ACTION] if DEMONSTRATOR_ACTION in info["features"] else []
-    keys = [STATE, ACTION, REWARD, SUCCESS, "episode_index", *shown, *extra]
+    keypoints = [KEYPOINTS] if KEYPOINTS in info["features"] else []
+    keys = [STATE, ACTION, REWARD, SUCCESS, "episode_index", *shown, *keypoints, *extra]
     data = read_columns(root, keys)
     episode = data["episode_index"]
     n = int(episode.max()) + 1
@@ -77,7 +82,7 @@ def load_episode_bank(root: Path, extra: tuple[str, ...] = (), images: bool = Fa
     return EpisodeBank(
         images=views,
         demonstrator_actions=padded(data[DEMONSTRATOR_ACTION]) if shown else None,
-        states=padded(data[STATE]),
+        states=padded(np.concatenate([data[STATE], *(data[k] for k in keypoints)], axis=1)),
         actions=padded(data[ACTION]),
         rewards=padded(rewards),
         lengths=lengths,

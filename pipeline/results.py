@@ -14,12 +14,13 @@ RESULTS_FILE = "wtl_results.json"
 SECTIONS = ("differences", "curves", "outcome_matrices")
 
 
-def results_key(suite, vision: bool = False) -> str:
-    """A suite's key in results files: its name, and for suites with a camera whether the
-    policies saw it (``gripper_state`` / ``gripper_vision``)."""
+def results_key(suite, sees: str = "state") -> str:
+    """A suite's key in results files: its name, and for suites with a camera what the
+    policies saw: ``gripper_state``, ``gripper_vision`` (the camera frames) or
+    ``gripper_keypoints`` (the frames through a frozen keypoint encoder)."""
     if not suite.has_camera:
         return suite.name
-    return f"{suite.name}_{'vision' if vision else 'state'}"
+    return f"{suite.name}_{sees}"
 
 
 def collect_results(config: PipelineConfig, out: Path, notes: list[str] | None = None) -> dict:

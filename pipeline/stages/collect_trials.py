@@ -12,11 +12,12 @@ import torch
 from data_cards import render_card
 from pipeline.checkpoints import load_seeds, resolve_device, seed_paths
 from pipeline.episode_bank import load_episode_bank
+from pipeline.keypoint_encoder import KeypointColumns, dataset_envs
 from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import demos_of, policy_act_fn
 from pipeline.methods import method
 from pipeline.registry import stage
-from pipeline.rollout import image_observations, make_vector_env, rollout_in_batches
+from pipeline.rollout import rollout_in_batches
 from pipeline.seeds import small_seed, stream_rng, stream_seed
 from pipeline.suites import get_suite
 from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
@@ -80,7 +81,7 @@ def _trials_of_seed(
         policy, demos = loaded
     suite = get_suite(demos.header["env_id"])
     mine = demos_of(demos, [j[1] for j in jobs], [j[3] for j in jobs])
-    envs = make_vector_env(suite.env_id, n_envs, **image_observations(policy.config.uses_images))
+    envs = dataset_envs(demos_root, demos.header, n_envs, policy.config.uses_images)
     try:
         # pi_I samples its actions from torch's generator: seeded here, the trials are a
         # function of the stage's inputs and seed, not of what ran before in the process
@@ -142,17 +143,21 @@ def collect_trials(params: TrialsParams, ctx) -> None:
         ]
     episodes = [e for seed_episodes in episodes for e in seed_episodes]
 
-    features = suite.features(TRIAL_FEATURES, images=vision)
+    state_dim = suite.features()["observation.state"]["shape"][0]
+    keypoints = KeypointColumns.of(ctx.inputs["demos"], demos.header, state_dim)
+    features = suite.features({**TRIAL_FEATURES, **keypoints.features}, images=vision)
     writer = episode_writer(ctx.output, f"wtl/{ctx.stage}", suite, features, vision)
     records = {t.task_id: TaskRecord(t.task_id, t.split, t.facts, t.description) for t in tasks}
     for (policy_seed, task, trial, cond_episode), episode in zip(jobs, episodes, strict=True):
         n = episode.length
         records[task.task_id].episodes.append(writer.num_episodes)
+        episode, keypoint_column = keypoints.split(episode)
         writer.add_episode(
             suite.episode_frames(
                 episode,
                 task,
                 trial,
+                **keypoint_column,
                 cond_episode_index=constant_column(cond_episode, n, np.int64),
                 policy_seed=constant_column(policy_seed, n, np.int64),
                 trial_index=constant_column(trial, n, np.int64),

@@ -15,6 +15,7 @@ import numpy as np
 from data_cards import render_card
 from pipeline.checkpoints import resolve_device, seed_paths, snapshot_paths
 from pipeline.episode_bank import load_episode_bank
+from pipeline.keypoint_encoder import KeypointColumns, dataset_envs
 from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import (
     Demos,
@@ -26,7 +27,7 @@ from pipeline.meta_test import (
 )
 from pipeline.methods import PHASES, POLICY_METHODS, code_labels, method
 from pipeline.registry import stage
-from pipeline.rollout import Episode, image_observations, make_vector_env
+from pipeline.rollout import Episode
 from pipeline.suites import get_suite
 from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
 from pipeline.typecheck import Count, Device, Positive
@@ -156,6 +157,7 @@ class _Setting:
     demos: Demos
     envs: Any
     vision: bool
+    keypoints: KeypointColumns  # how the episodes' keypoints are written (if they have any)
 
 
 def _setting(params: RolloutsParams, inputs: dict, vision: bool) -> _Setting:
@@ -163,8 +165,10 @@ def _setting(params: RolloutsParams, inputs: dict, vision: bool) -> _Setting:
     suite = get_suite(bank.header["env_id"])
     demos = conditioning_demos(bank, params.split, params.n_tasks)
     width = min(params.batch_envs, len(demos))
-    envs = make_vector_env(suite.env_id, width, **image_observations(vision))
-    return _Setting(suite, bank, demos, envs, vision)
+    envs = dataset_envs(inputs["demos"], bank.header, width, vision)
+    state_dim = suite.features()["observation.state"]["shape"][0]
+    keypoints = KeypointColumns.of(inputs["demos"], bank.header, state_dim)
+    return _Setting(suite, bank, demos, envs, vision, keypoints)
 
 
 def _seed_runs(
@@ -251,12 +255,14 @@ def meta_test_rollouts(params: RolloutsParams, ctx) -> None:
         setting.envs.close()
     runs = [run for finals, _ in pieces for run in finals]  # the expert, then seed by seed
     runs += [run for _, curves in pieces for run in curves]
-    write_rollouts(ctx, setting.suite, setting.bank, demos, runs, setting.vision, params.split)
+    write_rollouts(ctx, setting, runs, params.split)
 
 
-def write_rollouts(ctx, suite, bank, demos: Demos, runs: list[Run], vision: bool, split) -> None:
+def write_rollouts(ctx, setting: _Setting, runs: list[Run], split) -> None:
     """Every run's episodes, trials before the re-trials that used them."""
-    features = suite.features(ROLLOUT_FEATURES, images=vision)
+    suite, bank, demos, vision = setting.suite, setting.bank, setting.demos, setting.vision
+    keypoints = setting.keypoints
+    features = suite.features({**ROLLOUT_FEATURES, **keypoints.features}, images=vision)
     writer = episode_writer(ctx.output, f"wtl/{ctx.stage}", suite, features, vision)
     descriptions = {t.task_id: t.description for t in bank.tasks}
     records = {
@@ -281,10 +287,12 @@ def write_rollouts(ctx, suite, bank, demos: Demos, runs: list[Run], vision: bool
                 "cond_episode_index": int(run.demos.source_episodes[i]),
                 "trial_episode_index": trial,
             }
+            episode, keypoint_column = keypoints.split(episode)
             frames = suite.episode_frames(
                 episode,
                 records[task_id],
                 0,
+                **keypoint_column,
                 **{k: constant_column(v, n, np.int64) for k, v in extra.items()},
                 episode_return=constant_column(episode.ret, n, np.float32),
             )

@@ -12,6 +12,7 @@ import json
 from dataclasses import dataclass
 from typing import Annotated
 
+from pipeline.episode_bank import KEYPOINTS
 from pipeline.plots import group_bars_plot, learning_curve_plot
 from pipeline.registry import stage
 from pipeline.results import RESULTS_FILE, results_key
@@ -39,7 +40,9 @@ def score_meta_test(params: ScoreParams, ctx) -> None:
     split = view.bank.tasks[0].split if view.bank.tasks else "meta_test"
     table = method_rows(grids, suite.group_name, params.replicates, rng)
     labels, counts, _ = outcome_matrix(view)
-    name = results_key(suite, vision=bool(view.camera_keys))
+    keypoints = KEYPOINTS in view.info["features"]
+    sees = "vision" if view.camera_keys else "keypoints" if keypoints else "state"
+    name = results_key(suite, sees)
     body = {
         name: table,
         "differences": {name: differences(grids, suite.group_name, params.replicates, rng)},
