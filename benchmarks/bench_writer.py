@@ -45,6 +45,42 @@ def write(cls, root: Path, features, data) -> float:
     return time.perf_counter() - started
 
 
+def episodes_table(root: Path, features) -> tuple[float, float]:
+    """Seconds to write the episodes table of the dataset at ``root`` again: in one go
+    (the fast writer's ``_write_episodes_table``) and episode by episode through LeRobot's
+    ``_save_episode_metadata`` (what the fast writer called before); the same bytes."""
+    import pyarrow.parquet as pq
+
+    from pipeline.lerobot_io import _lerobot
+
+    table = root / "meta" / "episodes" / "chunk-000" / "file-000.parquet"
+    rows = pq.read_table(table).to_pylist()
+    for row in rows:  # as the writer holds them: stats as numpy vectors
+        row.update({k: np.asarray(v) for k, v in row.items() if k.startswith("stats/")})
+    bulk = StateDatasetWriter(root.parent / "bulk", "bench/ds", 50, features)
+    started = time.perf_counter()
+    bulk._write_episodes_table(rows)
+    in_one_go = time.perf_counter() - started
+    meta = _lerobot()["Metadata"].create(
+        repo_id="bench/ds",
+        fps=50,
+        features=features,
+        root=root.parent / "per_episode",
+        use_videos=False,
+        metadata_buffer_size=1_000_000,
+    )
+    started = time.perf_counter()
+    for row in rows:
+        meta._save_episode_metadata({k: v for k, v in row.items() if not k.startswith("meta/")})
+    meta.finalize()
+    per_episode = time.perf_counter() - started
+    same = (root.parent / "bulk" / table.relative_to(root)).read_bytes() == (
+        root.parent / "per_episode" / table.relative_to(root)
+    ).read_bytes()
+    assert same, "the two episodes tables differ"
+    return in_one_go, per_episode
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--episodes", type=int, default=200)
@@ -59,12 +95,17 @@ def main() -> None:
         fast = write(StateDatasetWriter, tmp / "fast", features, data)
         stock = write(StockDatasetWriter, tmp / "stock", features, data)
         assert len(load_dataset(tmp / "fast")) == len(load_dataset(tmp / "stock")) == frames
+        in_one_go, per_episode = episodes_table(tmp / "fast", features)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print(f"{args.episodes} episodes x {args.length} frames, {len(features)} features")
     print(f"StateDatasetWriter : {frames / fast:10.0f} frames/s ({fast:.2f} s)")
     print(f"LeRobot add_frame  : {frames / stock:10.0f} frames/s ({stock:.2f} s)")
     print(f"speed-up           : {stock / fast:10.1f}x")
+    print(
+        f"episodes table     : {in_one_go:.3f} s in one go, {per_episode:.3f} s episode by "
+        f"episode through LeRobot's metadata buffer ({per_episode / in_one_go:.1f}x; same bytes)"
+    )
 
 
 if __name__ == "__main__":

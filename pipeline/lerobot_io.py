@@ -38,9 +38,10 @@ def _lerobot():
     from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
     from lerobot.datasets.feature_utils import get_hf_features_from_features
     from lerobot.datasets.io_utils import write_info, write_stats
-    from lerobot.datasets.utils import update_chunk_file_indices
+    from lerobot.datasets.utils import DEFAULT_EPISODES_PATH, update_chunk_file_indices
 
     return {
+        "episodes_path": DEFAULT_EPISODES_PATH,
         "aggregate_stats": aggregate_stats,
         "Metadata": LeRobotDatasetMetadata,
         "hf_features": get_hf_features_from_features,
@@ -161,6 +162,7 @@ class StateDatasetWriter:
 
         chunk, file, start_of_file = 0, 0, 0
         pending: list[pa.Table] = []  # the current data file's episodes, written in one go
+        rows: list[dict[str, Any]] = []  # the episodes table, written in one go at the end
         total = 0
         for episode_index, ((_, task), columns, stats) in enumerate(
             zip(self._episodes, all_columns, all_stats, strict=True)
@@ -186,9 +188,14 @@ class StateDatasetWriter:
                 "dataset_to_index": total + length,
             }
             episode.update(_flatten({"stats": stats}))
-            meta._save_episode_metadata(episode)  # LeRobot's own episodes-table writer
+            # where LeRobot's buffered writer puts every episode of a new dataset whose
+            # buffer is flushed once: the first episodes file
+            episode["meta/episodes/chunk_index"] = 0
+            episode["meta/episodes/file_index"] = 0
+            rows.append(episode)
             total += length
         self._write_data_file(chunk, file, pending, schema)
+        self._write_episodes_table(rows)
         meta.info.total_episodes = len(self._episodes)
         meta.info.total_frames = total
         meta.info.total_tasks = len(meta.tasks)
@@ -201,11 +208,53 @@ class StateDatasetWriter:
         self._finalized = True
         self._episodes.clear()
 
+    def _write_episodes_table(self, rows: list[dict[str, Any]]) -> None:
+        """``meta/episodes/chunk-000/file-000.parquet`` as LeRobot's ``_save_episode_metadata``
+        and ``_flush_metadata_buffer`` write it (the same columns, types and bytes), built
+        column by column: a stats column of equal-length vectors becomes one arrow list
+        array from a stacked numpy array instead of a python list per episode."""
+        columns = {key: _episodes_column([row[key] for row in rows]) for key in rows[0]}
+        path = self.root / _lerobot()["episodes_path"].format(chunk_index=0, file_index=0)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        table = pa.Table.from_pydict(columns)
+        with pq.ParquetWriter(
+            path, schema=table.schema, compression="snappy", use_dictionary=True
+        ) as writer:
+            writer.write_table(table)
+
     def _write_data_file(self, chunk: int, file: int, tables: list[pa.Table], schema) -> None:
         path = self.root / self.meta.data_path.format(chunk_index=chunk, file_index=file)
         path.parent.mkdir(parents=True, exist_ok=True)
         with pq.ParquetWriter(path, schema=schema, compression="snappy", use_dictionary=True) as w:
             w.write_table(pa.concat_tables(tables))
+
+
+# numpy kinds as python's ``tolist`` gives them, and the arrow type from_pydict infers
+_LIST_ITEM = {
+    "f": (np.float64, pa.float64()),
+    "i": (np.int64, pa.int64()),
+    "u": (np.int64, pa.int64()),
+    "b": (np.bool_, pa.bool_()),
+}
+
+
+def _episodes_column(values: list) -> pa.Array | list:
+    """One column of the episodes table: 1-D numpy vectors of one length and kind as the
+    ``list<item>`` array that ``pa.Table.from_pydict`` makes of their ``tolist()`` (without
+    the python lists); anything else as the python values LeRobot's writer gives it."""
+    first = values[0]
+    if (
+        isinstance(first, np.ndarray)
+        and first.ndim == 1
+        and first.dtype.kind in _LIST_ITEM
+        and all(isinstance(v, np.ndarray) and v.shape == first.shape for v in values)
+        and all(v.dtype.kind == first.dtype.kind for v in values)
+    ):
+        dtype, item = _LIST_ITEM[first.dtype.kind]
+        flat = pa.array(np.stack(values).astype(dtype).reshape(-1), type=item)
+        offsets = pa.array(np.arange(len(values) + 1, dtype=np.int32) * len(first))
+        return pa.ListArray.from_arrays(offsets, flat)
+    return [v.tolist() if isinstance(v, np.ndarray) else v for v in values]
 
 
 def constant_column(value, length: int, dtype) -> np.ndarray:

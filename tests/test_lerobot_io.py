@@ -65,6 +65,34 @@ def test_fast_writer_matches_stock_writer_item_by_item(tmp_path):
         assert fast_eps[column].equals(stock_eps[column]), column
 
 
+def test_the_episodes_table_is_the_bytes_lerobots_buffered_writer_makes(tmp_path):
+    """Written in one go, column by column; LeRobot writes the same rows episode by episode
+    through ``_save_episode_metadata`` (as the fast writer did before): the same file."""
+    import pyarrow.parquet as pq
+
+    from pipeline.lerobot_io import _lerobot
+
+    _write(StateDatasetWriter, tmp_path / "fast", _episodes())
+    ours = tmp_path / "fast" / "meta" / "episodes" / "chunk-000" / "file-000.parquet"
+    rows = pq.read_table(ours).to_pylist()
+    meta = _lerobot()["Metadata"].create(
+        repo_id="test/ds",
+        fps=20,
+        features=FEATURES,
+        root=tmp_path / "lerobot",
+        use_videos=False,
+        metadata_buffer_size=1_000_000,
+    )
+    for row in rows:
+        stats = {k: np.asarray(v) for k, v in row.items() if k.startswith("stats/")}
+        plain = {k: v for k, v in row.items() if not k.startswith(("stats/", "meta/"))}
+        meta._save_episode_metadata({**plain, **stats})
+    meta.finalize()
+    theirs = tmp_path / "lerobot" / "meta" / "episodes" / "chunk-000" / "file-000.parquet"
+    assert len(rows) == 12 and any(isinstance(v, list) for v in rows[0].values())
+    assert ours.read_bytes() == theirs.read_bytes()
+
+
 def test_fast_dataset_iterates_in_a_dataloader(tmp_path):
     dataset = _write(StateDatasetWriter, tmp_path / "fast", _episodes(4))
     batch = next(iter(torch.utils.data.DataLoader(dataset, batch_size=8, shuffle=True)))
