@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.episode_bank import EpisodeBank, load_episode_bank
+from pipeline.episode_bank import KEYPOINTS, EpisodeBank, load_episode_bank
 from pipeline.lineage import read_lineage
 from pipeline.scene_3d import SCENES, log_geometry, scene_for, send_compact, send_poses
 from pipeline.suites import get_suite
@@ -134,17 +134,22 @@ class DatasetView:
         return "\n\n".join(lines)
 
     def steps(self, episode: int) -> dict[str, np.ndarray]:
-        """One episode's per-step arrays: state, action and the scalar signals."""
+        """One episode's per-step arrays: state, action, the scalar signals, and the
+        keypoints where the dataset has them (the bank holds them after the state)."""
         n, bank = self.length(episode), self.bank
         done = np.zeros(n, dtype=bool)
         done[-1] = True
-        return {
-            "observation.state": bank.states[episode, :n],
+        width = self.info["features"]["observation.state"]["shape"][0]
+        steps = {
+            "observation.state": bank.states[episode, :n, :width],
             "action": bank.actions[episode, :n],
             "next.reward": bank.rewards[episode, :n],
             "next.done": done,
             "next.success": bank.step_success[episode, :n],
         }
+        if KEYPOINTS in self.info["features"]:
+            steps[KEYPOINTS] = bank.states[episode, :n, width:]
+        return steps
 
 
 def _images(view: DatasetView, episode: int) -> dict[str, np.ndarray]:
@@ -226,6 +231,8 @@ def log_episode(
     )
     send("action", rr.Scalars.columns(scalars=steps["action"]))
     send("state", rr.Scalars.columns(scalars=steps["observation.state"]))
+    if KEYPOINTS in steps:
+        send("keypoints", rr.Scalars.columns(scalars=steps[KEYPOINTS]))
     for key in SCALARS:
         send(key, rr.Scalars.columns(scalars=steps[key].astype(np.float64)))
 

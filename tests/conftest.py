@@ -39,6 +39,55 @@ def smoke_pipeline(tmp_path_factory):
     return config, out, paths
 
 
+# the gripper with the scene camera at a few steps, on the vision_cpu preset's wiring
+# (stages.yaml): 1 meta-train and 1 meta-test object set, 4 keypoints (8 numbers after the
+# 25-D state); appended to stages.yaml's presets
+CAMERA_PRESET = "camera_tiny"
+KEYPOINTS = 4
+_DIMS = [*range(7), *range(25, 25 + 2 * KEYPOINTS)]
+_CAMERA_TINY = f"""
+  {CAMERA_PRESET}:
+    gripper_demos: {{images: true, extra_train_tasks: 0, train_sets: 1, val_sets: 0,
+                    test_sets: 1, batch_envs: 8}}
+    gripper_keypoint_encoder: {{keypoints: {KEYPOINTS}, channels: 8, target_size: 16,
+                               steps: 10, batch_windows: 4, log_every: 5}}
+    gripper_bc: &tiny
+      {{steps: 10, batch_tasks: 4, seeds: [0], snapshots: 1, log_every: 5,
+       deps: {{demos: gripper_keypoint_demos}},
+       policy_config: {{<<: *gripper_policy, state_dims: {_DIMS}}}}}
+    gripper_mil: {{<<: *tiny, policy_config: {{<<: *gripper_policy, state_dims: {_DIMS},
+                  demo_embedding: temporal_conv}}}}
+    gripper_wtl_trial: {{<<: *tiny, policy_config: {{<<: *gripper_policy, state_dims: {_DIMS},
+                        demo_embedding: temporal_conv}}}}
+    gripper_trials: {{trials_per_task: 1, batch_envs: 8, deps: {{demos: gripper_keypoint_demos}}}}
+    gripper_wtl:
+      <<: *tiny
+      policy_config: {{<<: *gripper_policy, state_dims: {_DIMS}, demo_embedding: temporal_conv,
+                      trial_embedding: temporal_conv, use_trial_success: true}}
+    gripper_rollouts: {{n_tasks: 2, curve_tasks: 1, batch_envs: 4,
+                       deps: {{demos: gripper_keypoint_demos, mil_maml: null}}}}
+"""
+
+
+@pytest.fixture(scope="session")
+def camera_demos(tmp_path_factory):
+    """The gripper demos with the scene camera (``CAMERA_PRESET``), once per session: the
+    images test and the keypoint pipeline share them (both in xdist group "camera").
+    Returns the config, the outputs dir, the dataset and this thread's scheduling policy
+    from before the run (the AV1 encoder must not change it)."""
+    from pipeline.config import load_config
+    from pipeline.runner import run
+
+    folder = tmp_path_factory.mktemp("camera")
+    text = (ROOT / "stages.yaml").read_text().rstrip()
+    assert text.splitlines()[-1].startswith("    "), "stages.yaml must end with its presets"
+    (folder / "stages.yaml").write_text(text + "\n" + _CAMERA_TINY)
+    config = load_config(folder / "stages.yaml", CAMERA_PRESET)
+    scheduling = os.sched_getscheduler(0)
+    made = run(config, folder / "out", ["gripper_demos"], quiet=True, log=lambda *_: None)
+    return config, folder / "out", made["gripper_demos"], scheduling
+
+
 def remake_stage(smoke_pipeline, name: str, output: Path, processes: int = 2) -> dict:
     """Run the smoke pipeline's stage ``name`` again into ``output`` with ``processes`` (so
     its pieces may go to processes of their own), check it made the files the pipeline's

@@ -95,17 +95,11 @@ def test_deterministic_from_the_seed(gripper_demos, tmp_path):
     shutil.rmtree(tmp_path)
 
 
-def test_images_preset_writes_scene_video(tmp_path):
+@pytest.mark.xdist_group("camera")  # beside the keypoint tests, on the same demos
+def test_images_preset_writes_scene_video(camera_demos):
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-    stages = tmp_path / "stages.yaml"
-    stages.write_text(
-        "stages:\n  gripper_demos:\n    fn: gripper_demos\n    params: {train_sets: 1, "
-        "val_sets: 0, test_sets: 0, images: true, batch_envs: 8}\n"
-    )
-    config = load_config(stages)
-    scheduling = os.sched_getscheduler(0)
-    root = run(config, tmp_path / "out", quiet=True, log=lambda *_: None)["gripper_demos"]
+    _, _, root, scheduling = camera_demos
     assert list((root / "videos" / "observation.images.scene").glob("chunk-*/file-*.mp4"))
     # the AV1 encoder made this thread real-time (SCHED_FIFO 99) when run as root, as CI
     # is, and everything started from it inherited that: the writer puts it back

@@ -3,54 +3,24 @@
 meta-test episodes that see the camera through the same frozen encoder."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+from conftest import KEYPOINTS
 
-from pipeline.config import load_config
 from pipeline.lerobot_io import read_columns
 from pipeline.runner import run
 from policies.blocks.spatial_autoencoder import SpatialAutoencoder
 
-ROOT = Path(__file__).resolve().parent.parent
-KEYPOINTS = 4  # 8 numbers after the 25-D state
-DIMS = [*range(7), *range(25, 25 + 2 * KEYPOINTS)]
-# the vision_cpu preset's wiring (stages.yaml) at a few steps: 1 train and 1 test object set
-TINY = f"""
-  keypoints_tiny:
-    gripper_demos: {{images: true, extra_train_tasks: 0, train_sets: 1, val_sets: 0,
-                    test_sets: 1, batch_envs: 8}}
-    gripper_keypoint_encoder: {{keypoints: {KEYPOINTS}, channels: 8, target_size: 16,
-                               steps: 10, batch_windows: 4, log_every: 5}}
-    gripper_bc: &tiny
-      {{steps: 10, batch_tasks: 4, seeds: [0], snapshots: 1, log_every: 5,
-       deps: {{demos: gripper_keypoint_demos}},
-       policy_config: {{<<: *gripper_policy, state_dims: {DIMS}}}}}
-    gripper_mil: {{<<: *tiny, policy_config: {{<<: *gripper_policy, state_dims: {DIMS},
-                  demo_embedding: temporal_conv}}}}
-    gripper_wtl_trial: {{<<: *tiny, policy_config: {{<<: *gripper_policy, state_dims: {DIMS},
-                        demo_embedding: temporal_conv}}}}
-    gripper_trials: {{trials_per_task: 1, batch_envs: 8, deps: {{demos: gripper_keypoint_demos}}}}
-    gripper_wtl:
-      <<: *tiny
-      policy_config: {{<<: *gripper_policy, state_dims: {DIMS}, demo_embedding: temporal_conv,
-                      trial_embedding: temporal_conv, use_trial_success: true}}
-    gripper_rollouts: {{n_tasks: 2, curve_tasks: 1, batch_envs: 4,
-                       deps: {{demos: gripper_keypoint_demos, mil_maml: null}}}}
-"""
+# one xdist worker runs these and the images test around one camera demos dataset
+pytestmark = pytest.mark.xdist_group("camera")
 
 
 @pytest.fixture(scope="module")
-def keypoint_pipeline(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("keypoints")
-    stages = folder / "stages.yaml"
-    text = (ROOT / "stages.yaml").read_text()
-    assert text.rstrip().splitlines()[-1].startswith("    "), "presets must end stages.yaml"
-    stages.write_text(text.rstrip() + "\n" + TINY)
-    config = load_config(stages, "keypoints_tiny")
-    made = run(config, folder / "out", ["gripper_eval"], quiet=True, log=lambda *_: None, jobs=1)
+def keypoint_pipeline(camera_demos):
+    config, out, _, _ = camera_demos
+    made = run(config, out, ["gripper_eval"], quiet=True, log=lambda *_: None, jobs=1)
     return config, made
 
 
@@ -95,6 +65,12 @@ def test_trials_and_rollouts_see_the_camera_through_the_same_encoder(keypoint_pi
         columns = read_columns(made[stage], ["observation.keypoints"])
         values = columns["observation.keypoints"]
         assert np.abs(values).max() <= 1.0 and values.std() > 0  # encoded, not zeros
+    # the viewer shows the 25-D state as the state and the keypoints beside it
+    from pipeline.viz import DatasetView
+
+    steps = DatasetView.open(made["gripper_rollouts"]).steps(0)
+    assert steps["observation.state"].shape[1] == 25
+    assert steps["observation.keypoints"].shape[1] == 2 * KEYPOINTS
     results = json.loads((made["gripper_eval"] / "meta" / "wtl_results.json").read_text())
     assert set(results["gripper_keypoints"]) >= {"bc", "mil", "wtl_trial", "wtl", "expert"}
     assert results["gripper_keypoints"]["expert"]["mean"] == 1.0
