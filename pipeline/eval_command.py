@@ -27,6 +27,7 @@ import draccus
 import numpy as np
 
 from pipeline.checkpoints import resolve_device, seed_paths
+from pipeline.keypoint_encoder import dataset_env, dataset_envs
 from pipeline.meta_test import (
     Demos,
     pad_episodes,
@@ -36,9 +37,9 @@ from pipeline.meta_test import (
     run_meta_test,
 )
 from pipeline.methods import BY_NAME, BY_POLICY_TYPE
-from pipeline.rollout import make_vector_env
 from pipeline.seeds import stream_rng
 from pipeline.suites import get_suite, suite_names
+from pipeline.tasks import read_tasks
 from policies.factory import PolicyLoadError, checkpoint_type, load_policy
 
 
@@ -171,6 +172,17 @@ def make_demos(cfg: EvalCommandConfig, suite, envs) -> Demos:
     return record_demos(suite, envs, facts, np.arange(n), cfg.seed)
 
 
+def demos_header(cfg: EvalCommandConfig, suite) -> dict:
+    """The task table header of ``--demos.root`` (what env its tasks run in, and a keypoint
+    encoder where its episodes carry keypoints); without one, the suite's env."""
+    if not cfg.demos.root:
+        return {"env_id": suite.env_id}
+    try:
+        return read_tasks(Path(cfg.demos.root))[0]
+    except FileNotFoundError as err:
+        raise EvalInputError(f"--demos.root={cfg.demos.root}: {err}") from None
+
+
 def evaluate_policies(cfg: EvalCommandConfig) -> dict:
     try:  # lerobot-eval's env type names (our LeRobot env plugin's) name the same suites
         suite = get_suite(cfg.env.type.removeprefix("wtl_"))
@@ -183,7 +195,8 @@ def evaluate_policies(cfg: EvalCommandConfig) -> dict:
     method, policies = load_eval_policies(cfg)
     started = time.perf_counter()
     width = cfg.eval.batch_size or min(cfg.eval.n_episodes, 500)
-    envs = make_vector_env(suite.env_id, width)
+    header = demos_header(cfg, suite)
+    envs = dataset_envs(cfg.demos.root or None, header, width)  # keypoints: the camera env
     demos = make_demos(cfg, suite, envs)
     _check_features(policies, demos, cfg.demos.root or f"--env.type={cfg.env.type}")
     seeds = protocol_seeds(cfg.seed, demos.task_ids)
@@ -254,11 +267,10 @@ def record_videos(cfg, suite, demos, policies, results, method, out: Path) -> di
     """Re-play the first K tasks' final episodes (first seed) in a rendering env."""
     if cfg.eval.videos <= 0:
         return {}
-    import gymnasium as gym
     from lerobot.utils.io_utils import write_video
 
     seed = min(policies)
-    env = gym.make(suite.env_id, render_mode="rgb_array")
+    env = dataset_env(cfg.demos.root or None, demos_header(cfg, suite), render_mode="rgb_array")
     video_dir = out / "videos"
     video_dir.mkdir(exist_ok=True)
     trials = None

@@ -82,26 +82,39 @@ class KeypointObservation(gym.ObservationWrapper):
         return np.concatenate([state, keypoints.astype(state.dtype)])
 
 
-def encoder_of(dataset: Path, header: dict) -> Path | None:
+def encoder_of(dataset: Path | None, header: dict) -> Path | None:
     """The keypoint encoder a dataset's keypoints came from (its task table names it)."""
     relative = header.get("keypoint_encoder")
     return Path(dataset) / relative if relative else None
 
 
-def dataset_envs(dataset: Path, header: dict, num_envs: int, images: bool = False):
+def _keypoint_wrapper(dataset: Path | None, header: dict):
+    """The wrapper an env of ``dataset``'s tasks needs (None: the dataset has no keypoints)."""
+    encoder_dir = encoder_of(dataset, header)
+    if encoder_dir is None:
+        return None
+    encoder, view = load_encoder(encoder_dir), get_suite(header["env_id"]).policy_view
+    return lambda env: KeypointObservation(env, encoder, view)
+
+
+def dataset_envs(dataset: Path | None, header: dict, num_envs: int, images: bool = False):
     """A vector env for acting on the tasks of ``dataset`` (its task table's ``header``): its
     env, with camera observations for image policies, and seen through the dataset's
     keypoint encoder where its episodes carry keypoints."""
-    encoder_dir = encoder_of(dataset, header)
-    if encoder_dir is None:
+    wrapper = _keypoint_wrapper(dataset, header)
+    if wrapper is None:
         return make_vector_env(header["env_id"], num_envs, **image_observations(images))
-    encoder, view = load_encoder(encoder_dir), get_suite(header["env_id"]).policy_view
     return make_vector_env(
-        header["env_id"],
-        num_envs,
-        **image_observations(True),
-        wrappers=[lambda env: KeypointObservation(env, encoder, view)],
+        header["env_id"], num_envs, **image_observations(True), wrappers=[wrapper]
     )
+
+
+def dataset_env(dataset: Path | None, header: dict, **kwargs) -> gym.Env:
+    """One env like ``dataset_envs``' sub-envs (``kwargs``: gym.make's, e.g. render_mode)."""
+    wrapper = _keypoint_wrapper(dataset, header)
+    if wrapper is None:
+        return gym.make(header["env_id"], **kwargs)
+    return wrapper(gym.make(header["env_id"], **image_observations(True), **kwargs))
 
 
 @dataclass(frozen=True)

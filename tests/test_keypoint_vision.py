@@ -121,3 +121,21 @@ def test_the_spatial_autoencoder_learns_to_rebuild_its_frames():
     assert np.mean(losses[-10:]) < 0.5 * np.mean(losses[:3])
     keypoints = model.keypoints(images[:, 0])
     assert keypoints.shape == (64, 8) and keypoints.abs().max() <= 1.0
+
+
+def test_wtl_eval_runs_a_keypoint_policy_in_the_camera_env(keypoint_pipeline, tmp_path):
+    from pipeline.cli import main
+
+    _, made = keypoint_pipeline
+    argv = [
+        "eval",
+        f"--policy.path={made['gripper_mil'] / 'seed_0'}",
+        "--env.type=gripper",
+        "--eval.n_episodes=2",
+        f"--demos.root={made['gripper_keypoint_demos']}",
+        "--eval.videos=1",
+        f"--output_dir={tmp_path}",
+    ]
+    assert main(argv) == 0
+    overall = json.loads((tmp_path / "eval_info.json").read_text())["overall"]
+    assert overall["n_episodes"] == 2 and len(overall["video_paths"]) == 1
