@@ -126,10 +126,11 @@ class KeypointColumns:
     width: int = 0
 
     @classmethod
-    def of(cls, dataset: Path, header: dict, state_dim: int) -> KeypointColumns:
+    def of(cls, dataset: Path, header: dict) -> KeypointColumns:
         encoder_dir = encoder_of(dataset, header)
         if encoder_dir is None:
             return cls()
+        state_dim = get_suite(header["env_id"]).features()["observation.state"]["shape"][0]
         config = json.loads((encoder_dir / CONFIG_FILE).read_text())
         return cls(state_dim, 2 * int(config["keypoints"]))
 

@@ -143,8 +143,7 @@ def collect_trials(params: TrialsParams, ctx) -> None:
         ]
     episodes = [e for seed_episodes in episodes for e in seed_episodes]
 
-    state_dim = suite.features()["observation.state"]["shape"][0]
-    keypoints = KeypointColumns.of(ctx.inputs["demos"], demos.header, state_dim)
+    keypoints = KeypointColumns.of(ctx.inputs["demos"], demos.header)
     features = suite.features({**TRIAL_FEATURES, **keypoints.features}, images=vision)
     writer = episode_writer(ctx.output, f"wtl/{ctx.stage}", suite, features, vision)
     records = {t.task_id: TaskRecord(t.task_id, t.split, t.facts, t.description) for t in tasks}

@@ -166,8 +166,7 @@ def _setting(params: RolloutsParams, inputs: dict, vision: bool) -> _Setting:
     demos = conditioning_demos(bank, params.split, params.n_tasks)
     width = min(params.batch_envs, len(demos))
     envs = dataset_envs(inputs["demos"], bank.header, width, vision)
-    state_dim = suite.features()["observation.state"]["shape"][0]
-    keypoints = KeypointColumns.of(inputs["demos"], bank.header, state_dim)
+    keypoints = KeypointColumns.of(inputs["demos"], bank.header)
     return _Setting(suite, bank, demos, envs, vision, keypoints)
 
 
