@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.episode_images import load_episode_images, video_keys
-from pipeline.lerobot_io import read_columns
+from pipeline.lerobot_io import episode_bounds, read_columns
 from pipeline.suites import get_suite
 from pipeline.tasks import TaskRecord, read_tasks
 from policies.contextual.episodes import PaddedEpisodes
@@ -58,9 +58,8 @@ def load_episode_bank(root: Path, extra: tuple[str, ...] = (), images: bool = Fa
     keys = [STATE, ACTION, REWARD, SUCCESS, "episode_index", *shown, *keypoints, *extra]
     data = read_columns(root, keys)
     episode = data["episode_index"]
-    n = int(episode.max()) + 1
-    starts = np.searchsorted(episode, np.arange(n))
-    lengths = np.diff(np.append(starts, len(episode)))
+    starts, lengths = episode_bounds(episode)
+    n = len(starts)
     horizon = int(lengths.max())
     step = np.arange(len(episode)) - starts[episode]
 

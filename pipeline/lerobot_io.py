@@ -388,6 +388,14 @@ def read_columns(root: Path, keys: Sequence[str]) -> dict[str, np.ndarray]:
     return out
 
 
+def episode_bounds(episode_index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each episode's first frame and length, from a dataset's ``episode_index`` column
+    (episodes 0..n-1, stored in order, as every wtl dataset is)."""
+    n = int(episode_index.max()) + 1
+    starts = np.searchsorted(episode_index, np.arange(n))
+    return starts, np.diff(np.append(starts, len(episode_index)))
+
+
 def _to_numpy(column: pa.Array) -> np.ndarray:
     shape = []
     values = column

@@ -15,13 +15,11 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from data_cards import render_card
 from pipeline.episode_bank import KEYPOINTS
 from pipeline.episode_images import load_episode_images, video_keys
 from pipeline.keypoint_encoder import encode_frames, keypoint_feature, load_encoder
-from pipeline.lerobot_io import DEFAULT_KEYS, StateDatasetWriter, read_columns
+from pipeline.lerobot_io import DEFAULT_KEYS, StateDatasetWriter, episode_bounds, read_columns
 from pipeline.registry import stage
 from pipeline.suites import get_suite
 from pipeline.tasks import SPLITS, read_tasks, split_ranges, write_tasks
@@ -53,9 +51,8 @@ def encode_keypoints(params: EncodeKeypointsParams, ctx) -> None:
     ]
     data = read_columns(source, [*columns, "episode_index"])
     episode = data.pop("episode_index")
-    n = int(episode.max()) + 1
-    starts = np.searchsorted(episode, np.arange(n))
-    lengths = np.diff(np.append(starts, len(episode)))
+    starts, lengths = episode_bounds(episode)
+    n = len(starts)
     views = load_episode_images(source, keys[0], lengths, int(lengths.max()), suite.policy_view)
     encoder = load_encoder(ctx.inputs["encoder"])
     bar = ctx.progress(n, "keypoints", unit="ep")
