@@ -43,14 +43,17 @@ def record_demonstrations(
     Demonstration k of a task runs in ``suite.demonstration_task(facts, k, rng)`` (``rng``:
     the ``demonstrator`` stream of (seed, task id, k)); its reset seed and the expert's habits
     come from the ``demo`` and ``demo_style`` streams of (seed, task id, k, attempt), attempt
-    0 unless a failed demonstration is re-recorded. Episodes are written task by task, splits
-    in order. Every episode depends on its own seeds only, so with ``ctx.processes`` > 1
-    state-space demos are recorded in pieces of whole batches side by side
-    (``workers.map_jobs``), the same episodes.
+    0 unless a failed demonstration is re-recorded. Episodes are written task by task, split
+    by split (``tasks``' order within a split). Every episode depends on its own seeds
+    only, so with ``ctx.processes`` > 1 state-space demos are recorded in pieces of whole
+    batches side by side (``workers.map_jobs``), the same episodes.
     """
     if demos_per_task < 2:
         raise ValueError(f"{ctx.stage}.demos_per_task: meta-training needs at least 2 per task")
-    jobs = [(t, k) for t in tasks for k in range(demos_per_task)]
+    # written split by split, so each split is one episode range in info.json (meta-train
+    # tasks may come after the held-out ones in ``tasks``: the gripper's extra tasks do)
+    in_split_order = sorted(tasks, key=lambda t: SPLITS.index(t.split))
+    jobs = [(t, k) for t in in_split_order for k in range(demos_per_task)]
     env_tasks = [
         suite.demonstration_task(t.facts, k, stream_rng("demonstrator", seed, t.task_id, k))
         for t, k in jobs

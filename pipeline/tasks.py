@@ -45,13 +45,22 @@ def read_tasks(root: Path) -> tuple[dict[str, Any], list[TaskRecord]]:
 def split_ranges(tasks: list[TaskRecord]) -> dict[str, str]:
     """LeRobot-style ``info.json`` splits ("start:end" episode ranges) per meta split.
 
-    Episodes are written split by split, so each split is one contiguous range.
+    A range says every episode in it belongs to the split, so the writers write split by
+    split; a split whose episodes are not one contiguous range is an error, not a range that
+    would hand a reader another split's episodes.
     """
     out = {}
     total = sum(len(t.episodes) for t in tasks)
     out["train"] = f"0:{total}"
     for split in SPLITS:
-        episodes = [e for t in tasks if t.split == split for e in t.episodes]
-        if episodes:
-            out[split] = f"{min(episodes)}:{max(episodes) + 1}"
+        episodes = sorted(e for t in tasks if t.split == split for e in t.episodes)
+        if not episodes:
+            continue
+        start, end = episodes[0], episodes[-1] + 1
+        if end - start != len(episodes):
+            raise ValueError(
+                f"{split}: its {len(episodes)} episodes are not one range ({start}:{end} "
+                "holds other splits' episodes); write the episodes split by split"
+            )
+        out[split] = f"{start}:{end}"
     return out

@@ -16,7 +16,7 @@ from env.gripper.tasks import FAMILIES
 from pipeline.config import load_config
 from pipeline.lerobot_io import read_columns
 from pipeline.runner import run
-from pipeline.tasks import read_tasks
+from pipeline.tasks import SPLITS, TaskRecord, read_tasks, split_ranges
 
 
 @pytest.fixture(scope="module")
@@ -66,6 +66,37 @@ def test_paper_protocol_and_task_table(gripper_demos):
         by_task[int(i)].facts["object_set"] == int(s)
         for i, s in zip(columns["task_id"][first], columns["object_set"][first], strict=True)
     )
+
+
+def test_info_splits_hold_only_their_episodes(gripper_demos):
+    """The extra meta-train tasks come after the held-out ones in the task table; a reader
+    taking info.json's meta_train range must still get meta-train episodes only."""
+    _, _, root = gripper_demos
+    splits = json.loads((root / "meta" / "info.json").read_text())["splits"]
+    columns = read_columns(root, ["episode_index", "split"])
+    first = np.r_[True, np.diff(columns["episode_index"]) != 0]
+    split_of_episode = columns["split"][first]
+    _, tasks = read_tasks(root)
+    assert max(t.task_id for t in tasks if t.split == "meta_train") > min(
+        t.task_id for t in tasks if t.split != "meta_train"
+    )  # the case this guards: meta-train task ids after held-out ones
+    covered = 0
+    for index, split in enumerate(SPLITS):
+        start, end = map(int, splits[split].split(":"))
+        assert (split_of_episode[start:end] == index).all(), split
+        covered += end - start
+    assert covered == len(split_of_episode)
+
+
+def test_split_ranges_refuses_a_split_in_pieces():
+    def record(task_id, split, episodes):
+        return TaskRecord(task_id, split, {}, "", episodes)
+
+    ordered = [record(0, "meta_train", [0, 1]), record(1, "meta_val", [2, 3])]
+    assert split_ranges(ordered) == {"train": "0:4", "meta_train": "0:2", "meta_val": "2:4"}
+    interleaved = [*ordered, record(2, "meta_train", [4, 5])]
+    with pytest.raises(ValueError, match="meta_train: its 4 episodes are not one range"):
+        split_ranges(interleaved)
 
 
 def test_loads_in_stock_lerobot(gripper_demos):
