@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import tempfile
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from pipeline.lerobot_io import episode_writer
+from pipeline.lerobot_io import episode_writer, merge_datasets
 from pipeline.rollout import Episode, image_observations, make_vector_env, rollout_in_batches
 from pipeline.seeds import stream_rng, stream_seed
 from pipeline.suites import Suite, get_suite
@@ -17,8 +19,9 @@ from pipeline.workers import map_jobs
 MAX_RETRIES = 3  # a failed demonstration is re-recorded from a new reset seed, this often
 RETRY_ENVS = 4
 # demos are recorded in processes of their own (ctx.processes > 1) only from this many
-# episodes: below, a process's start (~10 s of imports) costs more than the second core saves
-SPLIT_MIN_EPISODES = 2000
+# episodes (state-space, with the camera): below, a process's start (~10 s of imports) costs
+# more than the second core saves (a state episode takes ~5 ms, a camera one ~1 s)
+SPLIT_MIN_EPISODES = {False: 2000, True: 16}
 
 
 @dataclass
@@ -45,8 +48,9 @@ def record_demonstrations(
     come from the ``demo`` and ``demo_style`` streams of (seed, task id, k, attempt), attempt
     0 unless a failed demonstration is re-recorded. Episodes are written task by task, split
     by split (``tasks``' order within a split). Every episode depends on its own seeds
-    only, so with ``ctx.processes`` > 1 state-space demos are recorded in pieces of whole
-    batches side by side (``workers.map_jobs``), the same episodes.
+    only, so with ``ctx.processes`` > 1 they are recorded in pieces of whole batches side by
+    side (``workers.map_jobs``), the same episodes: state-space pieces come back as arrays,
+    camera pieces as datasets of their own that ``lerobot_io.merge_datasets`` joins.
     """
     if demos_per_task < 2:
         raise ValueError(f"{ctx.stage}.demos_per_task: meta-training needs at least 2 per task")
@@ -61,40 +65,57 @@ def record_demonstrations(
     keys = [(seed, t.task_id, k) for t, k in jobs]
     width = min(batch_envs, len(jobs))
     bar = ctx.progress(len(jobs), "demos", unit="ep")
-    # camera episodes are too big to hold all at once: recorded and written batch by batch
-    in_pieces = not images and ctx.processes > 1 and len(jobs) >= SPLIT_MIN_EPISODES
+    update = lambda n, **_: bar.update(n)  # noqa: E731
+    in_pieces = ctx.processes > 1 and len(jobs) >= SPLIT_MIN_EPISODES[images]
     repo_id = f"wtl/{ctx.stage}"
-    features = suite.features(images=images)
-    writer = episode_writer(ctx.output, repo_id, suite, features, images)
     successes: dict[str, list[bool]] = {split: [] for split in SPLITS}
     retried = 0
 
-    def write(index: range, episodes: list[Episode]) -> None:
-        for i, episode in zip(index, episodes, strict=True):
-            record, k = jobs[i]
-            record.episodes.append(writer.num_episodes)
-            frames = suite.episode_frames(episode, record, k, env_task=env_tasks[i])
-            writer.add_episode(frames, record.description)
-            successes[record.split].append(episode.success)
+    def account(index: range, succeeded: list[bool]) -> None:
+        """Episode i of the dataset is job i, whichever way it was recorded."""
+        for i, success in zip(index, succeeded, strict=True):
+            record, _ = jobs[i]
+            record.episodes.append(i)
+            successes[record.split].append(success)
 
-    update = lambda n, **_: bar.update(n)  # noqa: E731
     if in_pieces:
         pieces = _pieces(len(jobs), width, 2 * ctx.processes)
+        slices = [(env_tasks[p.start : p.stop], keys[p.start : p.stop]) for p in pieces]
+    if in_pieces and images:
+        # camera episodes are too big to send back as arrays: each piece comes back as a
+        # dataset of its own, and LeRobot's aggregation joins them
         args = [
-            (suite.env_id, env_tasks[p.start : p.stop], keys[p.start : p.stop], width)
-            for p in pieces
+            (suite.env_id, *a, width, jobs[p.start : p.stop], repo_id)
+            for p, a in zip(pieces, slices, strict=True)
         ]
-        for piece, (episodes, again) in zip(
-            pieces, map_jobs(_record_piece, args, ctx.processes, update), strict=True
-        ):
-            write(piece, episodes)
-            retried += again
+        with tempfile.TemporaryDirectory(prefix="wtl-demo-pieces-") as tmp:
+            roots = []
+            for n, (piece, (files, succeeded, again)) in enumerate(
+                zip(
+                    pieces, map_jobs(_record_camera_piece, args, ctx.processes, update), strict=True
+                )
+            ):
+                roots.append(_unpack(files, Path(tmp) / f"piece-{n:03d}"))
+                account(piece, succeeded)
+                retried += again
+            merge_datasets(roots, ctx.output, repo_id, split_ranges(tasks))
     else:
-        start = 0
-        for episodes, again in _record(suite.env_id, env_tasks, keys, width, images, update):
-            write(range(start, start + len(episodes)), episodes)  # batch by batch, as recorded
-            start, retried = start + len(episodes), retried + again
-    writer.finalize(splits=split_ranges(tasks))
+        if in_pieces:
+            args = [(suite.env_id, *a, width) for a in slices]
+            recorded = zip(
+                pieces, map_jobs(_record_piece, args, ctx.processes, update), strict=True
+            )
+        else:  # batch by batch, written as recorded
+            recorded = _numbered(_record(suite.env_id, env_tasks, keys, width, images, update))
+        writer = episode_writer(ctx.output, repo_id, suite, suite.features(images=images), images)
+        for index, (episodes, again) in recorded:
+            for i, episode in zip(index, episodes, strict=True):
+                record, k = jobs[i]
+                frames = suite.episode_frames(episode, record, k, env_task=env_tasks[i])
+                writer.add_episode(frames, record.description)
+            account(index, [episode.success for episode in episodes])
+            retried += again
+        writer.finalize(splits=split_ranges(tasks))
     write_tasks(ctx.output, suite.env_id, tasks, kind="demonstrations")
     rows = [
         {
@@ -116,6 +137,14 @@ def _pieces(n: int, width: int, count: int) -> list[range]:
     return [range(start, min(start + per_piece, n)) for start in range(0, n, per_piece)]
 
 
+def _numbered(batches: Iterator[tuple[list[Episode], int]]) -> Iterator[tuple[range, tuple]]:
+    """Each recorded batch with the range of job indices it holds."""
+    start = 0
+    for episodes, again in batches:
+        yield range(start, start + len(episodes)), (episodes, again)
+        start += len(episodes)
+
+
 def _record_piece(
     env_id: str, env_tasks: list, keys: list[tuple], width: int, progress: Callable[..., None]
 ) -> tuple[list[Episode], int]:
@@ -125,6 +154,44 @@ def _record_piece(
         episodes += batch
         retried += again
     return episodes, retried
+
+
+def _record_camera_piece(
+    env_id: str,
+    env_tasks: list,
+    keys: list[tuple],
+    width: int,
+    jobs: list[tuple[TaskRecord, int]],
+    repo_id: str,
+    progress: Callable[..., None],
+) -> tuple[dict[str, bytes], list[bool], int]:
+    """A piece's camera episodes written as a dataset of their own (videos encoded here, in
+    this piece's process), returned as its files, so that it travels like any result (a Ray
+    task may run on another machine); with each episode's success and how many failed at
+    first."""
+    suite = get_suite(env_id)
+    succeeded, retried = [], 0
+    with tempfile.TemporaryDirectory(prefix="wtl-demo-piece-") as tmp:
+        root = Path(tmp) / "piece"
+        writer = episode_writer(root, repo_id, suite, suite.features(images=True), images=True)
+        for batch, again in _record(env_id, env_tasks, keys, width, True, progress):
+            for episode in batch:
+                i = len(succeeded)
+                (record, k), env_task = jobs[i], env_tasks[i]
+                frames = suite.episode_frames(episode, record, k, env_task=env_task)
+                writer.add_episode(frames, record.description)
+                succeeded.append(episode.success)
+            retried += again
+        writer.finalize()
+        files = {str(f.relative_to(root)): f.read_bytes() for f in root.rglob("*") if f.is_file()}
+    return files, succeeded, retried
+
+
+def _unpack(files: dict[str, bytes], root: Path) -> Path:
+    for name, data in files.items():
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        (root / name).write_bytes(data)
+    return root
 
 
 def _record(

@@ -357,6 +357,73 @@ class StockDatasetWriter:
         sort_stats(self.dataset.meta.root)
 
 
+def merge_datasets(
+    pieces: Sequence[Path], root: Path, repo_id: str, splits: dict[str, str]
+) -> None:
+    """One dataset at ``root`` from datasets written piece by piece (the pieces' episodes in
+    order), by LeRobot's own ``aggregate_datasets``: videos are remuxed, not re-encoded, so
+    every decoded frame is the piece's. ``splits`` replaces the one "train" range it writes."""
+    from lerobot.datasets.aggregate import aggregate_datasets
+    from lerobot.datasets.io_utils import load_info
+
+    first = load_info(Path(pieces[0]))
+    aggregate_datasets(
+        [repo_id] * len(pieces),
+        repo_id,
+        roots=[Path(p) for p in pieces],
+        aggr_root=_fresh_root(root),
+        data_files_size_in_mb=first.data_files_size_in_mb,
+        video_files_size_in_mb=first.video_files_size_in_mb,
+        chunk_size=first.chunks_size,
+    )
+    info = load_info(Path(root))
+    info.splits = splits
+    _lerobot()["write_info"](info, Path(root))
+    sort_stats(root)
+    # the aggregation writes data files through pandas (variable-length lists, no HF
+    # features in the file's metadata): back to the schema LeRobot's writer gives them
+    schema = _lerobot()["hf_features"](info.features).arrow_schema
+    for path in sorted(Path(root).glob("data/chunk-*/file-*.parquet")):
+        table = pq.read_table(path).select(schema.names).cast(schema)
+        with pq.ParquetWriter(path, schema=schema, compression="snappy", use_dictionary=True) as w:
+            w.write_table(table)
+    _restate_renumbered_stats(Path(root), info.features)
+
+
+# the columns a merge renumbers; LeRobot 0.6.1's aggregation keeps the pieces' own stats of
+# them (lerobot#3508, fixed after 0.6.1 by lerobot#4276)
+RENUMBERED = ("episode_index", "index", "task_index")
+
+
+def _restate_renumbered_stats(root: Path, features: dict) -> None:
+    """The per-episode and dataset stats of ``RENUMBERED`` from the merged data, as a
+    one-piece writer computes them."""
+    data = read_columns(root, RENUMBERED)
+    starts, lengths = episode_bounds(data["episode_index"])
+    per_episode = many_episode_stats(
+        [{k: data[k][s : s + n] for k in RENUMBERED} for s, n in zip(starts, lengths, strict=True)],
+        {k: features[k] for k in RENUMBERED},
+    )
+    for path in sorted(root.glob("meta/episodes/chunk-*/file-*.parquet")):
+        table = pq.read_table(path)
+        episodes = table.column("episode_index").to_numpy()
+        for key in RENUMBERED:
+            for stat in per_episode[0][key]:
+                name = f"stats/{key}/{stat}"
+                column = pa.array(
+                    [per_episode[e][key][stat].tolist() for e in episodes],
+                    type=table.schema.field(name).type,
+                )
+                table = table.set_column(table.schema.get_field_index(name), name, column)
+        pq.write_table(table, path)
+    path = root / "meta" / "stats.json"
+    stats = json.loads(path.read_text())
+    merged = _lerobot()["aggregate_stats"]([{k: e[k] for k in RENUMBERED} for e in per_episode])
+    for key in RENUMBERED:
+        stats[key] = {stat: np.asarray(value).tolist() for stat, value in merged[key].items()}
+    path.write_text(json.dumps(stats, indent=4, sort_keys=True))
+
+
 def sort_stats(root: Path) -> None:
     """``meta/stats.json`` with sorted keys: LeRobot builds its keys from a set, so their
     order (and the file's bytes) differed between two runs of the same computation."""

@@ -84,7 +84,8 @@ def camera_demos(tmp_path_factory):
     (folder / "stages.yaml").write_text(text + "\n" + _CAMERA_TINY)
     config = load_config(folder / "stages.yaml", CAMERA_PRESET)
     scheduling = os.sched_getscheduler(0)
-    made = run(config, folder / "out", ["gripper_demos"], quiet=True, log=lambda *_: None)
+    # two processes: recorded in pieces and merged, as the vision_cpu preset records them
+    made = run(config, folder / "out", ["gripper_demos"], quiet=True, log=lambda *_: None, jobs=2)
     return config, folder / "out", made["gripper_demos"], scheduling
 
 

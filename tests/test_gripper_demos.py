@@ -132,9 +132,12 @@ def test_images_preset_writes_scene_video(camera_demos):
 
     _, _, root, scheduling = camera_demos
     assert list((root / "videos" / "observation.images.scene").glob("chunk-*/file-*.mp4"))
-    # the AV1 encoder made this thread real-time (SCHED_FIFO 99) when run as root, as CI
-    # is, and everything started from it inherited that: the writer puts it back
+    # recorded in pieces (two processes): the AV1 encoders, which make their thread
+    # real-time when run as root (test_lerobot_io), ran in the pieces' processes, and
+    # this one is as it was
     assert os.sched_getscheduler(0) == scheduling
+    info = json.loads((root / "meta" / "info.json").read_text())
+    assert info["splits"]["meta_test"] == f"{info['total_episodes'] // 2}:{info['total_episodes']}"
     dataset = LeRobotDataset("wtl/gripper_demos", root=root)
     item = dataset[3]
     frame = item["observation.images.scene"]

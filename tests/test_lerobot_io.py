@@ -1,11 +1,21 @@
 """The fast state-dataset writer produces what LeRobot's own writer produces."""
 
+import os
+
 import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 import torch
 
 from pipeline.episode_stats import episode_stats
-from pipeline.lerobot_io import StateDatasetWriter, StockDatasetWriter, load_dataset, read_columns
+from pipeline.lerobot_io import (
+    StateDatasetWriter,
+    StockDatasetWriter,
+    load_dataset,
+    merge_datasets,
+    read_columns,
+)
 
 FEATURES = {
     "observation.state": {"dtype": "float32", "shape": (6,), "names": None},
@@ -140,3 +150,68 @@ def test_bad_episode_is_rejected_with_the_key(tmp_path):
     missing = {k: v for k, v in frames.items() if k != "flags"}
     with pytest.raises(ValueError, match="missing \\['flags'\\]"):
         writer.add_episode(missing, task)
+
+
+def test_merged_pieces_are_the_dataset_one_writer_makes(tmp_path):
+    """Camera demos recorded in pieces: LeRobot's aggregation joins the pieces, and the
+    result is, item by item and stat by stat, the dataset one writer makes of all the
+    episodes (the renumbered bookkeeping columns' stats included: lerobot#3508)."""
+    features = {
+        **FEATURES,
+        "observation.images.cam": {
+            "dtype": "video",
+            "shape": (64, 64, 3),
+            "names": ["height", "width", "channels"],
+        },
+    }
+    rng = np.random.default_rng(1)
+    episodes = [
+        (
+            {
+                **frames,
+                "observation.images.cam": rng.integers(
+                    0, 256, (len(frames["action"]), 64, 64, 3), dtype=np.uint8
+                ),
+            },
+            task,
+        )
+        for frames, task in _episodes(n=7)
+    ]
+
+    def write(root, part):
+        writer = StockDatasetWriter(root, "test/ds", 20, features, videos=True)
+        for frames, task in part:
+            writer.add_episode(frames, task)
+        writer.finalize()
+        return root
+
+    scheduling = os.sched_getscheduler(0)
+    whole = load_dataset(write(tmp_path / "whole", episodes), "test/ds")
+    # the AV1 encoder made this thread real-time (SCHED_FIFO 99) when run as root, as CI
+    # is, and everything started from it would inherit that: the writer puts it back
+    assert os.sched_getscheduler(0) == scheduling
+    pieces = [
+        write(tmp_path / f"piece{i}", part) for i, part in enumerate((episodes[:3], episodes[3:]))
+    ]
+    splits = {"train": "0:7", "meta_train": "0:5", "meta_test": "5:7"}
+    merge_datasets(pieces, tmp_path / "merged", "test/ds", splits)
+    merged = load_dataset(tmp_path / "merged", "test/ds")
+    assert merged.meta.info["splits"] == splits and len(merged) == len(whole)
+    for i in range(len(whole)):
+        a, b = merged[i], whole[i]
+        for key in b:
+            if isinstance(b[key], torch.Tensor):
+                assert torch.equal(a[key], b[key]), (i, key)
+            else:
+                assert a[key] == b[key], (i, key)
+    for key, stats in whole.meta.stats.items():
+        for name, value in stats.items():
+            np.testing.assert_allclose(merged.meta.stats[key][name], value, rtol=1e-6, err_msg=key)
+    assert merged.meta.stats["index"]["max"] == [len(whole) - 1]
+    a, b = merged.meta.episodes.to_pandas(), whole.meta.episodes.to_pandas()
+    for column in (c for c in b.columns if c.startswith("stats/") and "images" not in c):
+        np.testing.assert_allclose(
+            np.stack(a[column]), np.stack(b[column]), rtol=1e-6, err_msg=column
+        )
+    table = pq.read_table(next((tmp_path / "merged" / "data").rglob("*.parquet")))
+    assert pa.types.is_fixed_size_list(table.schema.field("observation.state").type)
