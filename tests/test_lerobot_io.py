@@ -52,22 +52,29 @@ def _write(cls, root, episodes):
     return load_dataset(root, "test/ds")
 
 
-def test_fast_writer_matches_stock_writer_item_by_item(tmp_path):
-    episodes = _episodes()
-    fast = _write(StateDatasetWriter, tmp_path / "fast", episodes)
-    stock = _write(StockDatasetWriter, tmp_path / "stock", episodes)
-    assert len(fast) == len(stock) and fast.num_episodes == stock.num_episodes == 12
-    for i in range(len(stock)):
-        a, b = fast[i], stock[i]
+def _assert_same_items_and_stats(dataset, reference) -> None:
+    assert len(dataset) == len(reference)
+    for i in range(len(reference)):
+        a, b = dataset[i], reference[i]
         assert a.keys() == b.keys()
         for key in b:
             if isinstance(b[key], torch.Tensor):
                 assert torch.equal(a[key], b[key]), (i, key)
             else:
                 assert a[key] == b[key], (i, key)
-    for key, stats in stock.meta.stats.items():
+    for key, stats in reference.meta.stats.items():
         for name, value in stats.items():
-            np.testing.assert_allclose(fast.meta.stats[key][name], value, rtol=1e-6, atol=1e-7)
+            np.testing.assert_allclose(
+                dataset.meta.stats[key][name], value, rtol=1e-6, atol=1e-7, err_msg=key
+            )
+
+
+def test_fast_writer_matches_stock_writer_item_by_item(tmp_path):
+    episodes = _episodes()
+    fast = _write(StateDatasetWriter, tmp_path / "fast", episodes)
+    stock = _write(StockDatasetWriter, tmp_path / "stock", episodes)
+    assert fast.num_episodes == stock.num_episodes == 12
+    _assert_same_items_and_stats(fast, stock)
     assert fast.meta.tasks.equals(stock.meta.tasks)
     fast_eps, stock_eps = fast.meta.episodes.to_pandas(), stock.meta.episodes.to_pandas()
     assert list(fast_eps.columns) == list(stock_eps.columns)
@@ -196,17 +203,8 @@ def test_merged_pieces_are_the_dataset_one_writer_makes(tmp_path):
     splits = {"train": "0:7", "meta_train": "0:5", "meta_test": "5:7"}
     merge_datasets(pieces, tmp_path / "merged", "test/ds", splits)
     merged = load_dataset(tmp_path / "merged", "test/ds")
-    assert merged.meta.info["splits"] == splits and len(merged) == len(whole)
-    for i in range(len(whole)):
-        a, b = merged[i], whole[i]
-        for key in b:
-            if isinstance(b[key], torch.Tensor):
-                assert torch.equal(a[key], b[key]), (i, key)
-            else:
-                assert a[key] == b[key], (i, key)
-    for key, stats in whole.meta.stats.items():
-        for name, value in stats.items():
-            np.testing.assert_allclose(merged.meta.stats[key][name], value, rtol=1e-6, err_msg=key)
+    assert merged.meta.info["splits"] == splits
+    _assert_same_items_and_stats(merged, whole)
     assert merged.meta.stats["index"]["max"] == [len(whole) - 1]
     a, b = merged.meta.episodes.to_pandas(), whole.meta.episodes.to_pandas()
     for column in (c for c in b.columns if c.startswith("stats/") and "images" not in c):
