@@ -141,13 +141,17 @@ stages:
 
   gripper_mil:
     fn: train_policy
-    expected_s: 1670
+    expected_s: 3300
     description: meta-imitation on the gripper suite, a temporal-conv embedding of one demo
     deps: {demos: gripper_demos}
     params:
       <<: *gripper_train
       policy: mil
       lr: 0.00316   # chosen on meta_val: 0.608 vs 0.558 at 1e-3 (docs/meta_val/gripper_sweep1.json)
+      # chosen on meta_val (the best mean, as every setting): 0.550 against 0.500 at 8,000
+      # (paired +0.050 [-0.090, +0.185]); pi_II at 16,000 lost 0.030, so it keeps 8,000
+      # (docs/meta_val/gripper_steps16k.json)
+      steps: 16000
       policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv}
 
   gripper_mil_maml:
@@ -155,7 +159,8 @@ stages:
     expected_s: 2700
     description: MAML MIL on the gripper suite, one inner BC step on the demo
     deps: {demos: gripper_demos}
-    # the contextual policies' head (MDN, K and lr chosen on meta_val like theirs) and steps;
+    # the contextual policies' head (MDN, K and lr chosen on meta_val like theirs), 8,000 steps
+    # (MIL's 16,000 not tried: a MAML step costs 3x);
     # a 2 x 100 actor and batch 32 tasks: a second-order step through the 2 x 256 net costs
     # 3x as much. Matched control, MIL at 2 x 100: 0.500 on meta_val (0.608 at 2 x 256);
     # inner lr 0.01 and loss x 1 kept: 0.267, against x 10 0.242, inner 0.1 + x 10 0.208
@@ -457,6 +462,7 @@ presets:
           55, 56]
     gripper_mil:
       <<: *keypoint_train
+      steps: 8000   # the state-space meta_val's 16,000 was not tried on keypoints
       policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
     gripper_wtl_trial:
       <<: *keypoint_train

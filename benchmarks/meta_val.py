@@ -37,6 +37,10 @@ from pipeline.config import load_config
 from pipeline.methods import method
 from pipeline.results import RESULTS_FILE, SECTIONS
 from pipeline.runner import run
+from pipeline.scoring import Grids
+from pipeline.seeds import stream_rng
+from pipeline.statistics import REPLICATES, paired_difference
+from pipeline.viz import DatasetView
 from pipeline.workers import usable_cpus
 
 
@@ -187,16 +191,38 @@ def run_variants(
         paths = run(load_config(path, preset), Path(out), targets=scores, jobs=jobs)
     finally:
         path.unlink()
+    rollouts = spec["stages"][target]["deps"]["rollouts"]
     return {
-        v.name: json.loads((paths[stage] / "meta" / RESULTS_FILE).read_text())
+        v.name: {
+            "results": json.loads((paths[stage] / "meta" / RESULTS_FILE).read_text()),
+            "rollouts": paths[f"{rollouts}__{v.name}"],
+        }
         for v, stage in zip(variants, scores, strict=True)
     }
 
 
-def table(results: dict[str, dict]) -> dict[str, dict[str, dict]]:
+def paired_to_first(runs: dict[str, dict], replicates: int = REPLICATES) -> dict[str, dict]:
+    """{variant: {method: paired difference to the first variant}} for every later variant
+    and method both evaluated: the same meta_val tasks and training seeds, so a setting is
+    chosen on an interval of its own effect, not on two overlapping ones."""
+    first, *others = runs
+    views = {name: DatasetView.open(r["rollouts"]) for name, r in runs.items()}
+    grids = {name: Grids(view.bank, view.suite) for name, view in views.items()}
+    rng = stream_rng("bootstrap", 0)
+    out: dict[str, dict] = {}
+    for name in others:
+        for m in sorted(set(grids[name].methods) & set(grids[first].methods) - {"expert"}):
+            (a, tasks_a, seeds_a), (b, tasks_b, seeds_b) = grids[name].grid(m), grids[first].grid(m)
+            if (tasks_a, seeds_a) == (tasks_b, seeds_b):
+                out.setdefault(name, {})[m] = paired_difference(a, b, replicates, rng)
+    return out
+
+
+def table(runs: dict[str, dict]) -> dict[str, dict[str, dict]]:
     """{variant: {method: {mean, ci95}}} of the variants' meta_val results."""
     out = {}
-    for name, result in results.items():
+    for name, variant_run in runs.items():
+        result = variant_run["results"]
         suite = next(k for k in result if k not in SECTIONS)
         out[name] = {
             m: {"mean": r["mean"], "ci95": r["ci95"]}
@@ -235,11 +261,17 @@ def main() -> None:
     variants += sweep_variants(spec, args.sweep, args.components, args.lrs)
     if not variants:
         raise SystemExit("give variants or --sweep STAGE ...")
-    results = run_variants(variants, args.target, args.config, args.preset, args.out, args.jobs)
-    rows = table(results)
+    runs = run_variants(variants, args.target, args.config, args.preset, args.out, args.jobs)
+    rows, paired = table(runs), paired_to_first(runs)
     print_table(rows, args.preset)
+    first = next(iter(runs))
+    for name, methods in paired.items():
+        for m, d in methods.items():
+            lo, hi = d["ci95"]
+            print(f"{name} - {first} ({m}): {d['mean']:+.3f} [{lo:+.3f}, {hi:+.3f}]")
     if args.json:
-        args.json.write_text(json.dumps({"preset": args.preset, "meta_val": rows}, indent=1))
+        body = {"preset": args.preset, "meta_val": rows, f"paired_to_{first}": paired}
+        args.json.write_text(json.dumps(body, indent=1))
 
 
 if __name__ == "__main__":

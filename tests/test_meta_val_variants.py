@@ -10,7 +10,14 @@ from pipeline.config import load_config
 from pipeline.runner import stage_versions
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from meta_val import Variant, parse_variant, run_variants, sweep_variants, variant_spec  # noqa: E402
+from meta_val import (  # noqa: E402
+    Variant,
+    paired_to_first,
+    parse_variant,
+    run_variants,
+    sweep_variants,
+    variant_spec,
+)
 
 SPEC = yaml.safe_load((ROOT / "stages.yaml").read_text())
 
@@ -104,10 +111,18 @@ def test_a_meta_val_evaluation_reuses_the_pipeline_and_scores_meta_val_tasks(
 ):
     _, out, paths = smoke_pipeline
     monkeypatch.chdir(ROOT)
-    results = run_variants(
-        [Variant("base")], "gripper_eval", str(ROOT / "stages.yaml"), "smoke", str(out)
+    runs = run_variants(
+        [Variant("base"), Variant("again", {}, ("wtl",))],
+        "gripper_eval",
+        str(ROOT / "stages.yaml"),
+        "smoke",
+        str(out),
     )
-    rows = results["base"]["gripper_state"]
+    rows = runs["base"]["results"]["gripper_state"]
+    # the same checkpoints on the same tasks and seeds: a paired difference of exactly 0
+    paired = paired_to_first(runs, replicates=200)
+    assert set(paired) == {"again"} and set(paired["again"]) == {"wtl", "wtl_trial"}
+    assert paired["again"]["wtl"]["mean"] == 0 and paired["again"]["wtl"]["ci95"] == [0, 0]
     tasks = yaml.safe_load((paths["gripper_demos"] / "meta" / "wtl_tasks.json").read_text())
     n_val = sum(task["split"] == "meta_val" for task in tasks["tasks"])
     assert n_val > 0 and rows["wtl"]["n_tasks"] == n_val
