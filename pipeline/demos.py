@@ -19,9 +19,10 @@ from pipeline.workers import map_jobs
 MAX_RETRIES = 3  # a failed demonstration is re-recorded from a new reset seed, this often
 RETRY_ENVS = 4
 # demos are recorded in processes of their own (ctx.processes > 1) only from this many
-# episodes (state-space, with the camera): below, a process's start (~10 s of imports) costs
-# more than the second core saves (a state episode takes ~5 ms, a camera one ~1 s)
-SPLIT_MIN_EPISODES = {False: 2000, True: 16}
+# episodes: below, a process's start (~10 s of imports) costs more than the second core
+# saves (a state episode takes ~5 ms, a camera one ~1 s)
+SPLIT_MIN_EPISODES = 2000
+SPLIT_MIN_CAMERA_EPISODES = 16
 
 
 @dataclass
@@ -66,7 +67,8 @@ def record_demonstrations(
     width = min(batch_envs, len(jobs))
     bar = ctx.progress(len(jobs), "demos", unit="ep")
     update = lambda n, **_: bar.update(n)  # noqa: E731
-    in_pieces = ctx.processes > 1 and len(jobs) >= SPLIT_MIN_EPISODES[images]
+    split_min = SPLIT_MIN_CAMERA_EPISODES if images else SPLIT_MIN_EPISODES
+    in_pieces = ctx.processes > 1 and len(jobs) >= split_min
     repo_id = f"wtl/{ctx.stage}"
     successes: dict[str, list[bool]] = {split: [] for split in SPLITS}
     retried = 0
