@@ -81,7 +81,9 @@ def record_demonstrations(
             successes[record.split].append(success)
 
     if in_pieces:
-        pieces = _pieces(len(jobs), width, 2 * ctx.processes)
+        # camera pieces one per process: each holds a renderer and an encoder, and a
+        # piece's episodes cost alike, so more pieces than cores would not even them out
+        pieces = _pieces(len(jobs), width, (1 if images else 2) * ctx.processes)
         slices = [(env_tasks[p.start : p.stop], keys[p.start : p.stop]) for p in pieces]
     if in_pieces and images:
         # camera episodes are too big to send back as arrays: each piece comes back as a

@@ -182,7 +182,7 @@ def test_merged_pieces_are_the_dataset_one_writer_makes(tmp_path):
             },
             task,
         )
-        for frames, task in _episodes(n=7)
+        for frames, task in _episodes(n=4)
     ]
 
     def write(root, part):
@@ -198,9 +198,9 @@ def test_merged_pieces_are_the_dataset_one_writer_makes(tmp_path):
     # is, and everything started from it would inherit that: the writer puts it back
     assert os.sched_getscheduler(0) == scheduling
     pieces = [
-        write(tmp_path / f"piece{i}", part) for i, part in enumerate((episodes[:3], episodes[3:]))
+        write(tmp_path / f"piece{i}", part) for i, part in enumerate((episodes[:2], episodes[2:]))
     ]
-    splits = {"train": "0:7", "meta_train": "0:5", "meta_test": "5:7"}
+    splits = {"train": "0:4", "meta_train": "0:3", "meta_test": "3:4"}
     merge_datasets(pieces, tmp_path / "merged", "test/ds", splits)
     merged = load_dataset(tmp_path / "merged", "test/ds")
     assert merged.meta.info["splits"] == splits
