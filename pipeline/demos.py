@@ -113,10 +113,7 @@ def record_demonstrations(
             recorded = _numbered(_record(suite.env_id, env_tasks, keys, width, images, update))
         writer = episode_writer(ctx.output, repo_id, suite, suite.features(images=images), images)
         for index, (episodes, again) in recorded:
-            for i, episode in zip(index, episodes, strict=True):
-                record, k = jobs[i]
-                frames = suite.episode_frames(episode, record, k, env_task=env_tasks[i])
-                writer.add_episode(frames, record.description)
+            _write(writer, suite, [jobs[i] for i in index], [env_tasks[i] for i in index], episodes)
             account(index, [episode.success for episode in episodes])
             retried += again
         writer.finalize(splits=split_ranges(tasks))
@@ -139,6 +136,13 @@ def _pieces(n: int, width: int, count: int) -> list[range]:
     batches = -(-n // width)
     per_piece = -(-batches // max(1, min(count, batches))) * width
     return [range(start, min(start + per_piece, n)) for start in range(0, n, per_piece)]
+
+
+def _write(writer, suite: Suite, jobs: list[tuple], env_tasks: list, episodes: list) -> None:
+    """Episodes into ``writer``, each with its (task record, k) job and the task it ran."""
+    for (record, k), env_task, episode in zip(jobs, env_tasks, episodes, strict=True):
+        frames = suite.episode_frames(episode, record, k, env_task=env_task)
+        writer.add_episode(frames, record.description)
 
 
 def _numbered(batches: Iterator[tuple[list[Episode], int]]) -> Iterator[tuple[range, tuple]]:
@@ -179,12 +183,9 @@ def _record_camera_piece(
         root = Path(tmp) / "piece"
         writer = episode_writer(root, repo_id, suite, suite.features(images=True), images=True)
         for batch, again in _record(env_id, env_tasks, keys, width, True, progress):
-            for episode in batch:
-                i = len(succeeded)
-                (record, k), env_task = jobs[i], env_tasks[i]
-                frames = suite.episode_frames(episode, record, k, env_task=env_task)
-                writer.add_episode(frames, record.description)
-                succeeded.append(episode.success)
+            done = slice(len(succeeded), len(succeeded) + len(batch))
+            _write(writer, suite, jobs[done], env_tasks[done], batch)
+            succeeded += [episode.success for episode in batch]
             retried += again
         writer.finalize()
         files = {str(f.relative_to(root)): f.read_bytes() for f in root.rglob("*") if f.is_file()}

@@ -379,7 +379,6 @@ def merge_datasets(
     info = load_info(Path(root))
     info.splits = splits
     _lerobot()["write_info"](info, Path(root))
-    sort_stats(root)
     # the aggregation writes data files through pandas (variable-length lists, no HF
     # features in the file's metadata): back to the schema LeRobot's writer gives them
     schema = _lerobot()["hf_features"](info.features).arrow_schema
@@ -397,7 +396,8 @@ RENUMBERED = ("episode_index", "index", "task_index")
 
 def _restate_renumbered_stats(root: Path, features: dict) -> None:
     """The per-episode and dataset stats of ``RENUMBERED`` from the merged data, as a
-    one-piece writer computes them."""
+    one-piece writer computes them (``stats.json`` written with sorted keys, as
+    ``sort_stats`` leaves it)."""
     data = read_columns(root, RENUMBERED)
     starts, lengths = episode_bounds(data["episode_index"])
     per_episode = many_episode_stats(
