@@ -77,7 +77,9 @@ def test_two_runs_on_one_out_compute_each_stage_once(tmp_path):
     path, out = _write(tmp_path, slower), tmp_path / "out"
     first = _wtl(path, out, "run", "after", "--quiet")
     second = _wtl(path, out, "run", "after", "--quiet")
-    logs = [p.communicate(timeout=120)[0] for p in (first, second)]
+    # each process imports torch and lerobot: minutes when the machine is loaded (a full
+    # suite beside a training run took 120 s and more), not a hang
+    logs = [p.communicate(timeout=400)[0] for p in (first, second)]
     assert [p.returncode for p in (first, second)] == [0, 0], logs
     runs = [line for log in logs for line in log.splitlines() if line.startswith("[run]")]
     assert sorted(line.split()[1] for line in runs) == ["after", "slow"]  # once each
