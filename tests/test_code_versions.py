@@ -15,10 +15,6 @@ import sys
 import pytest
 from conftest import ROOT
 
-# one xdist worker runs the module: its fixture (a fresh process hashing every stage after
-# each edit) is ~20 s, and each worker running a test of it would run it again
-pytestmark = pytest.mark.xdist_group("code_versions")
-
 TREE = ("pipeline", "policies", "env", "data_cards")
 
 EDITS = {

@@ -10,8 +10,6 @@ from pipeline.lerobot_io import read_columns
 from pipeline.runner import run
 from pipeline.tasks import read_tasks
 
-pytestmark = pytest.mark.xdist_group("metaworld")  # one worker makes the module's pipeline
-
 
 @pytest.fixture(scope="module")
 def metaworld_smoke(tmp_path_factory):
