@@ -14,13 +14,26 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 sys.path.insert(0, str(Path(__file__).parent))
 
 
+def smoke_outputs(tmp_path_factory) -> Path:
+    """The outputs dir every smoke-preset fixture runs its stages into, one per test session.
+    Under pytest-xdist each worker's fixtures run into the same dir, and the runner's stage
+    locks (what lets two `wtl run` share one ``--out``) make each stage once for all workers
+    instead of once per worker. A test that changes what is in it works on a copy."""
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent  # the session's pytest-N/, above each worker's popen-gwN/
+    out = base / "smoke_outputs"
+    out.mkdir(exist_ok=True)
+    return out
+
+
 @pytest.fixture(scope="session")
 def smoke_demos(tmp_path_factory):
-    """The reacher demos stage at the smoke preset, run once per test session."""
+    """The reacher demos stage at the smoke preset, made once per test session."""
     from pipeline.config import load_config
     from pipeline.runner import run
 
-    out = tmp_path_factory.mktemp("outputs")
+    out = smoke_outputs(tmp_path_factory)
     config = load_config(ROOT / "stages.yaml", "smoke")
     paths = run(config, out, ["reacher_demos"], quiet=True, log=lambda *_: None)
     return config, out, paths["reacher_demos"]
@@ -33,7 +46,7 @@ def smoke_pipeline(tmp_path_factory):
     from pipeline.config import load_config
     from pipeline.runner import run
 
-    out = tmp_path_factory.mktemp("pipeline")
+    out = smoke_outputs(tmp_path_factory)
     config = load_config(ROOT / "stages.yaml", "smoke")
     paths = run(config, out, quiet=True, log=lambda *_: None)
     return config, out, paths

@@ -9,7 +9,7 @@ import shutil
 import numpy as np
 import pytest
 import torch
-from conftest import ROOT
+from conftest import ROOT, smoke_outputs
 
 from env.gripper.outcomes import OUTCOMES
 from env.gripper.tasks import FAMILIES
@@ -21,7 +21,7 @@ from pipeline.tasks import SPLITS, TaskRecord, read_tasks, split_ranges
 
 @pytest.fixture(scope="module")
 def gripper_demos(tmp_path_factory):
-    out = tmp_path_factory.mktemp("gripper")
+    out = smoke_outputs(tmp_path_factory)
     config = load_config(ROOT / "stages.yaml", "smoke")
     paths = run(config, out, ["gripper_demos"], quiet=True, log=lambda *_: None)
     return config, out, paths["gripper_demos"]

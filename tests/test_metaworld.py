@@ -3,7 +3,7 @@ any hand, the demos stage's split and demonstrator hands, and the generic trials
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, smoke_outputs
 
 from pipeline.config import load_config
 from pipeline.lerobot_io import read_columns
@@ -13,7 +13,7 @@ from pipeline.tasks import read_tasks
 
 @pytest.fixture(scope="module")
 def metaworld_smoke(tmp_path_factory):
-    out = tmp_path_factory.mktemp("metaworld")
+    out = smoke_outputs(tmp_path_factory)
     config = load_config(ROOT / "stages.yaml", "smoke")
     paths = run(config, out, ["metaworld_trials"], quiet=True, log=lambda *_: None)
     return config, paths

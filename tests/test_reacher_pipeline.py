@@ -169,9 +169,10 @@ def test_retrial_batches_imitate_another_demo_of_the_trials_task(smoke_pipeline)
     assert batch["trial.reward"].shape == batch["trial.mask"].shape
 
 
-def test_rescoring_the_same_rollouts_gives_the_same_results(smoke_pipeline):
+def test_rescoring_the_same_rollouts_gives_the_same_results(smoke_pipeline, tmp_path):
     """The scoring stage is a function of the rollouts dataset alone: deleted and re-made
-    (nothing else re-runs), its results file is the same to the byte."""
+    (nothing else re-runs), its results file is the same to the byte. On a copy of the
+    outputs: the session's other tests read the scoring stage's dir meanwhile."""
     import shutil
 
     from pipeline.results import RESULTS_FILE
@@ -179,8 +180,11 @@ def test_rescoring_the_same_rollouts_gives_the_same_results(smoke_pipeline):
 
     config, out, paths = smoke_pipeline
     before = (paths["reacher_eval"] / "meta" / RESULTS_FILE).read_bytes()
-    shutil.rmtree(paths["reacher_eval"])
+    copy = tmp_path / "out"
+    for name in config.upstream_closure(["reacher_rollouts"]):
+        shutil.copytree(paths[name], copy / name / paths[name].name)
     ran = []
-    again = run(config, out, ["reacher_eval"], quiet=True, log=ran.append)
+    again = run(config, copy, ["reacher_eval"], quiet=True, log=ran.append)
     assert [line.split()[1] for line in ran if line.startswith("[run]")] == ["reacher_eval"]
+    assert again["reacher_eval"].name == paths["reacher_eval"].name
     assert (again["reacher_eval"] / "meta" / RESULTS_FILE).read_bytes() == before
