@@ -176,19 +176,19 @@ class MetaWorldEnv(TaskSlot, gym.Env):
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
         self.task = None if task is None else MetaWorldTask.from_any(task)
-        self.inner, self.inner_name = None, None
+        self.inner = None
 
     def env(self, env_name: str):
         """The Meta-World env of ``env_name``: the one held, or a new one in its place. One at
         a time, because each holds ~19 MB: every ML10 environment kept in each of a stage's
         32 sub-envs was 9.3 GB (480 envs); a rebuild costs ~30 ms, and a sub-env's tasks
         come grouped by environment, so rebuilds are rare."""
-        if self.inner is None or self.inner_name != env_name:
-            classes = metaworld().env_dict.ALL_V3_ENVIRONMENTS
-            if env_name not in classes:
-                raise ValueError(f"unknown Meta-World environment {env_name!r}")
+        classes = metaworld().env_dict.ALL_V3_ENVIRONMENTS
+        if env_name not in classes:
+            raise ValueError(f"unknown Meta-World environment {env_name!r}")
+        if type(self.inner) is not classes[env_name]:
             self.close()
-            self.inner, self.inner_name = classes[env_name](), env_name
+            self.inner = classes[env_name]()
         return self.inner
 
     def close(self):

@@ -59,64 +59,36 @@ def record_demonstrations(
     # tasks may come after the held-out ones in ``tasks``: the gripper's extra tasks do)
     in_split_order = sorted(tasks, key=lambda t: SPLITS.index(t.split))
     jobs = [(t, k) for t in in_split_order for k in range(demos_per_task)]
-    env_tasks = [
-        suite.demonstration_task(t.facts, k, stream_rng("demonstrator", seed, t.task_id, k))
-        for t, k in jobs
-    ]
-    keys = [(seed, t.task_id, k) for t, k in jobs]
-    width = min(batch_envs, len(jobs))
+    plan = _Plan(
+        suite,
+        jobs,
+        [
+            suite.demonstration_task(t.facts, k, stream_rng("demonstrator", seed, t.task_id, k))
+            for t, k in jobs
+        ],
+        [(seed, t.task_id, k) for t, k in jobs],
+        min(batch_envs, len(jobs)),
+        f"wtl/{ctx.stage}",
+    )
     bar = ctx.progress(len(jobs), "demos", unit="ep")
     update = lambda n, **_: bar.update(n)  # noqa: E731
     split_min = SPLIT_MIN_CAMERA_EPISODES if images else SPLIT_MIN_EPISODES
-    in_pieces = ctx.processes > 1 and len(jobs) >= split_min
-    repo_id = f"wtl/{ctx.stage}"
-    successes: dict[str, list[bool]] = {split: [] for split in SPLITS}
-    retried = 0
-
-    def account(index: range, succeeded: list[bool]) -> None:
-        """Episode i of the dataset is job i, whichever way it was recorded."""
-        for i, success in zip(index, succeeded, strict=True):
-            record, _ = jobs[i]
-            record.episodes.append(i)
-            successes[record.split].append(success)
-
-    if in_pieces:
+    pieces = None
+    if ctx.processes > 1 and len(jobs) >= split_min:
         # camera pieces one per process: each holds a renderer and an encoder, and a
         # piece's episodes cost alike, so more pieces than cores would not even them out
-        pieces = _pieces(len(jobs), width, (1 if images else 2) * ctx.processes)
-        slices = [(env_tasks[p.start : p.stop], keys[p.start : p.stop]) for p in pieces]
-    if in_pieces and images:
-        # camera episodes are too big to send back as arrays: each piece comes back as a
-        # dataset of its own, and LeRobot's aggregation joins them
-        args = [
-            (suite.env_id, *a, width, jobs[p.start : p.stop], repo_id)
-            for p, a in zip(pieces, slices, strict=True)
-        ]
-        with tempfile.TemporaryDirectory(prefix="wtl-demo-pieces-") as tmp:
-            roots = []
-            for n, (piece, (files, succeeded, again)) in enumerate(
-                zip(
-                    pieces, map_jobs(_record_camera_piece, args, ctx.processes, update), strict=True
-                )
-            ):
-                roots.append(_unpack(files, Path(tmp) / f"piece-{n:03d}"))
-                account(piece, succeeded)
-                retried += again
-            merge_datasets(roots, ctx.output, repo_id, split_ranges(tasks))
+        pieces = _pieces(len(jobs), plan.width, (1 if images else 2) * ctx.processes)
+    for i, (record, _) in enumerate(jobs):  # episode i of the dataset is job i
+        record.episodes.append(i)
+    splits = split_ranges(tasks)
+    if pieces and images:
+        recorded = _camera_pieces(plan, pieces, ctx.processes, ctx.output, splits, update)
     else:
-        if in_pieces:
-            args = [(suite.env_id, *a, width) for a in slices]
-            recorded = zip(
-                pieces, map_jobs(_record_piece, args, ctx.processes, update), strict=True
-            )
-        else:  # batch by batch, written as recorded
-            recorded = _numbered(_record(suite.env_id, env_tasks, keys, width, images, update))
-        writer = episode_writer(ctx.output, repo_id, suite, suite.features(images=images), images)
-        for index, (episodes, again) in recorded:
-            _write(writer, suite, [jobs[i] for i in index], [env_tasks[i] for i in index], episodes)
-            account(index, [episode.success for episode in episodes])
-            retried += again
-        writer.finalize(splits=split_ranges(tasks))
+        recorded = _written(plan, pieces, ctx.processes, ctx.output, images, splits, update)
+    successes: dict[str, list[bool]] = {split: [] for split in SPLITS}
+    for index, succeeded, _again in recorded:
+        for i, success in zip(index, succeeded, strict=True):
+            successes[jobs[i][0].split].append(success)
     write_tasks(ctx.output, suite.env_id, tasks, kind="demonstrations")
     rows = [
         {
@@ -128,7 +100,81 @@ def record_demonstrations(
         for split in SPLITS
         if successes[split]
     ]
-    return DemoRun(rows, retried)
+    return DemoRun(rows, sum(again for *_, again in recorded))
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """The episodes a demos stage records, job by job: its (task record, k), the env task it
+    runs in and its seed key (seed, task id, k); the batch width and the dataset's repo id."""
+
+    suite: Suite
+    jobs: list[tuple[TaskRecord, int]]
+    env_tasks: list
+    keys: list[tuple]
+    width: int
+    repo_id: str
+
+    def piece(self, p: range) -> tuple[list, list[tuple]]:
+        return self.env_tasks[p.start : p.stop], self.keys[p.start : p.stop]
+
+
+# what recording gives back, piece by piece (or batch by batch): the job indices it holds,
+# each episode's success, and how many of them failed at first
+Recorded = list[tuple[range, list[bool], int]]
+
+
+def _written(
+    plan: _Plan,
+    pieces: list[range] | None,
+    processes: int,
+    output: Path,
+    images: bool,
+    splits: dict[str, str],
+    update: Callable[..., None],
+) -> Recorded:
+    """The episodes written into one dataset at ``output`` as they come: batch by batch from
+    this process, or (``pieces``) state-space pieces recorded side by side, back as arrays."""
+    suite = plan.suite
+    if pieces:
+        args = [(suite.env_id, *plan.piece(p), plan.width) for p in pieces]
+        recorded = zip(pieces, map_jobs(_record_piece, args, processes, update), strict=True)
+    else:
+        batches = _record(suite.env_id, plan.env_tasks, plan.keys, plan.width, images, update)
+        recorded = _numbered(batches)
+    writer = episode_writer(output, plan.repo_id, suite, suite.features(images=images), images)
+    outcomes = []
+    for index, (episodes, again) in recorded:
+        _write(writer, suite, [plan.jobs[i] for i in index], plan.piece(index)[0], episodes)
+        outcomes.append((index, [episode.success for episode in episodes], again))
+    writer.finalize(splits=splits)
+    return outcomes
+
+
+def _camera_pieces(
+    plan: _Plan,
+    pieces: list[range],
+    processes: int,
+    output: Path,
+    splits: dict[str, str],
+    update: Callable[..., None],
+) -> Recorded:
+    """Camera episodes recorded in pieces side by side: too big to send back as arrays, each
+    piece comes back as a dataset of its own, and LeRobot's aggregation joins them at
+    ``output``."""
+    args = [
+        (plan.suite.env_id, *plan.piece(p), plan.width, plan.jobs[p.start : p.stop], plan.repo_id)
+        for p in pieces
+    ]
+    outcomes = []
+    with tempfile.TemporaryDirectory(prefix="wtl-demo-pieces-") as tmp:
+        roots = []
+        made = map_jobs(_record_camera_piece, args, processes, update)
+        for n, (piece, (files, succeeded, again)) in enumerate(zip(pieces, made, strict=True)):
+            roots.append(_unpack(files, Path(tmp) / f"piece-{n:03d}"))
+            outcomes.append((piece, succeeded, again))
+        merge_datasets(roots, output, plan.repo_id, splits)
+    return outcomes
 
 
 def _pieces(n: int, width: int, count: int) -> list[range]:

@@ -49,3 +49,24 @@ def base_frames(
         "split": constant_column(SPLITS.index(task.split), n, np.int64),
         "episode_in_task": constant_column(k, n, np.int64),
     }
+
+
+def agent_action(actions: np.ndarray, actor, agent) -> np.ndarray:
+    """The agent's command for what ``actor`` commanded with ``actions``, where an actor may
+    have a body of its own (per action dimension a sign: the reacher's joints, Meta-World's
+    hand axes); the signs are their own inverse."""
+    return actions * actor.action_signs * agent.action_signs
+
+
+def actor_frames(actions: np.ndarray, actor, agent) -> dict[str, np.ndarray]:
+    """The columns of a suite whose demonstrators have a body of their own (paper appendix
+    B): ``action`` in the agent's frame and the task's ``reversed``; ``demonstrator_action``
+    and ``demonstrator_reversed`` as the episode's actor commanded and was (in the agent's
+    own episodes, the agent)."""
+    n = len(actions)
+    return {
+        "action": agent_action(actions, actor, agent).astype(np.float32),
+        "reversed": np.tile(np.asarray(agent.reversed, dtype=bool), (n, 1)),
+        "demonstrator_action": actions.astype(np.float32),
+        "demonstrator_reversed": np.tile(np.asarray(actor.reversed, dtype=bool), (n, 1)),
+    }

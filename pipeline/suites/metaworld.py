@@ -25,7 +25,13 @@ from env.metaworld import (
     draw_axes,
     goal_of,
 )
-from pipeline.episode_columns import BASE_DOCS, base_features, base_frames
+from pipeline.episode_columns import (
+    BASE_DOCS,
+    actor_frames,
+    agent_action,
+    base_features,
+    base_frames,
+)
 from pipeline.rollout import Episode
 from pipeline.seeds import stream_rng
 from pipeline.suites import Suite
@@ -72,25 +78,15 @@ FEATURE_DOCS = {
 }
 
 
-def agent_action(actions: np.ndarray, actor: MetaWorldTask, agent: MetaWorldTask) -> np.ndarray:
-    """The agent's command for the motion ``actor`` commanded (the signs are their own
-    inverse)."""
-    return actions * actor.action_signs * agent.action_signs
-
-
 def episode_frames(
     episode: Episode, task: TaskRecord, k: int, env_task: MetaWorldTask | None = None, **extra
 ) -> dict[str, np.ndarray]:
-    n = episode.length
+    """One episode as per-frame arrays; ``env_task``: the task as the episode ran it (a
+    demonstrator's hand), default the task's."""
     agent = MetaWorldTask.from_any(task.facts)
-    actor = env_task or agent
-    frames = base_frames(episode, episode.observations, task, k)
-    frames["action"] = agent_action(episode.actions, actor, agent).astype(np.float32)
     return {
-        **frames,
-        "reversed": np.tile(np.asarray(agent.reversed, dtype=bool), (n, 1)),
-        "demonstrator_action": episode.actions.astype(np.float32),
-        "demonstrator_reversed": np.tile(np.asarray(actor.reversed, dtype=bool), (n, 1)),
+        **base_frames(episode, episode.observations, task, k),
+        **actor_frames(episode.actions, env_task or agent, agent),
         **extra,
     }
 

@@ -18,7 +18,14 @@ import numpy as np
 from env import REACHER_ID
 from env.reacher import ACT_DIM, LINK_LENGTHS, MAX_EPISODE_STEPS, OBS_DIM, ReacherTask
 from env.reacher_expert import ReacherExpert
-from pipeline.episode_columns import BASE_DOCS, base_features, base_frames, scalar
+from pipeline.episode_columns import (
+    BASE_DOCS,
+    actor_frames,
+    agent_action,
+    base_features,
+    base_frames,
+    scalar,
+)
 from pipeline.lerobot_io import constant_column
 from pipeline.rollout import Episode
 from pipeline.scene_points import ScenePoints, to_view
@@ -84,25 +91,13 @@ def episode_frames(
 
     ``env_task``: the task as the episode ran it (a demonstrator's body); default: the task's.
     """
-    n = episode.length
     agent = ReacherTask.from_any(task.facts)
-    actor = env_task or agent
-    frames = base_frames(episode, episode.observations, task, k)
-    frames["action"] = agent_action(episode.actions, actor, agent).astype(np.float32)
     return {
-        **frames,
-        "target_index": constant_column(agent.target, n, np.int64),
-        "reversed": np.tile(np.asarray(agent.reversed, dtype=bool), (n, 1)),
-        "demonstrator_action": episode.actions.astype(np.float32),
-        "demonstrator_reversed": np.tile(np.asarray(actor.reversed, dtype=bool), (n, 1)),
+        **base_frames(episode, episode.observations, task, k),
+        "target_index": constant_column(agent.target, episode.length, np.int64),
+        **actor_frames(episode.actions, env_task or agent, agent),
         **extra,
     }
-
-
-def agent_action(actions: np.ndarray, actor: ReacherTask, agent: ReacherTask) -> np.ndarray:
-    """The agent's command for the joint torques ``actor`` commanded with ``actions`` (the
-    signs are their own inverse)."""
-    return actions * actor.action_signs * agent.action_signs
 
 
 def demonstrator_task(facts: dict, _k: int, rng: np.random.Generator) -> ReacherTask:
