@@ -118,6 +118,12 @@ def format_matrix(suite: str, matrix: dict) -> list[str]:
     lines.append("  " + " " * width + "".join(f"{label:>{width}}" for label in labels))
     for name, row in zip(labels, counts, strict=True):
         lines.append(f"  {name:<{width}}" + "".join(f"{c:>{width}}" for c in row))
+    for key, per_group in matrix.items():  # per_family: one line per group, row by row
+        if key.startswith("per_"):
+            lines.append(f"  {key.replace('_', ' ')}: the rows above, each as " + "/".join(labels))
+            for group, rows in per_group.items():
+                cells = "".join(f"{'/'.join(map(str, row)):>{width}}" for row in rows)
+                lines.append(f"  {group:<{width}}{cells}")
     return lines
 
 

@@ -388,6 +388,21 @@ def outcome_matrix(
     return labels, counts, cells
 
 
+def outcome_matrix_per_group(
+    view: DatasetView, labels: tuple[str, ...], cells: dict[tuple[str, str], list]
+) -> dict[str, list[list[int]]]:
+    """``outcome_matrix``'s counts per task group (``suite.group_of``: the gripper's
+    families): which kind of task a trial's or a re-trial's failures come from."""
+    tasks, group_of = view.tasks, view.suite.group_of
+    per_group: dict[str, np.ndarray] = {}
+    for (a, b), pairs in cells.items():
+        for trial, _ in pairs:
+            group = group_of(tasks[int(view.value("task_id", trial))].facts)
+            counts = per_group.setdefault(group, np.zeros((len(labels),) * 2, dtype=np.int64))
+            counts[labels.index(a), labels.index(b)] += 1
+    return {group: per_group[group].tolist() for group in sorted(per_group)}
+
+
 def cell_path(phase_one: str, phase_two: str) -> str:
     return f"cells/{phase_one}__{phase_two}"
 

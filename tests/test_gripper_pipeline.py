@@ -80,7 +80,7 @@ def test_outcome_matrix_counts_every_wtl_task_from_the_labelled_rollouts(smoke_p
     counts = np.array(matrix["counts"])
     assert counts.shape == (3, 3) and counts.sum() == len(tasks) * n_seeds
     # recomputed from the dataset: each re-trial's label against its trial's label
-    keys = ("phase", "trial_episode_index", "outcome", "snapshot_step")
+    keys = ("phase", "trial_episode_index", "outcome", "snapshot_step", "task_id")
     bank = load_episode_bank(paths["gripper_rollouts"], keys)
     final = bank.columns["snapshot_step"] == -1  # the meta-test episodes, not the curve's
     retrials = np.flatnonzero((bank.columns["phase"] == 2) & final)
@@ -88,12 +88,27 @@ def test_outcome_matrix_counts_every_wtl_task_from_the_labelled_rollouts(smoke_p
     recount = np.zeros((3, 3), dtype=int)
     np.add.at(recount, (bank.columns["outcome"][trials], bank.columns["outcome"][retrials]), 1)
     np.testing.assert_array_equal(recount, counts)
+    # per family: the same recount on each family's tasks
+    family = {t.task_id: t.facts["family"] for t in tasks}
+    of_retrial = np.array([family[t] for t in bank.columns["task_id"][retrials]])
+    per_family = matrix["per_family"]
+    assert set(per_family) == set(of_retrial)
+    for name, rows in per_family.items():
+        mine = of_retrial == name
+        recount = np.zeros((3, 3), dtype=int)
+        outcomes = bank.columns["outcome"]
+        np.add.at(recount, (outcomes[trials[mine]], outcomes[retrials[mine]]), 1)
+        np.testing.assert_array_equal(recount, rows, err_msg=name)
     # success label <=> the episode's success flag
     success = bank.columns["outcome"] == OUTCOMES.index("success")
     np.testing.assert_array_equal(success, bank.success)
     assert main(["results", "--preset", "smoke", "--out", str(out)]) == 0
     table = capsys.readouterr().out
     assert "gripper_state: WTL outcome matrix" in table and "missed_object" in table
+    assert "per family: the rows above" in table
+    first = sorted(per_family)[0]
+    line = next(x for x in table.splitlines() if x.split()[:1] == [first])
+    assert line.split()[1:] == ["/".join(map(str, row)) for row in per_family[first]]
 
 
 def test_gripper_trials_carry_outcomes_and_their_conditioning_demo(smoke_pipeline):

@@ -1,6 +1,7 @@
 """Scoring the meta-test rollouts: per method the mean with its 95% interval (overall and per
 task group), paired differences between methods, the learning curve, the WTL outcome matrix
-(paper Table 3), Figures 4 and 6 and, on request, the matrix as a rerun recording.
+(paper Table 3; overall and per task group), Figures 4 and 6 and, on request, the matrix
+as a rerun recording.
 
 Everything comes from the rollouts dataset, read once into memory, so changing an interval
 method or a plot re-runs this stage in seconds and no episode.
@@ -20,7 +21,12 @@ from pipeline.scoring import Grids, differences, learning_curves, method_rows
 from pipeline.seeds import stream_rng
 from pipeline.statistics import REPLICATES
 from pipeline.typecheck import AtLeast, Count
-from pipeline.viz import DatasetView, outcome_matrix, write_summary_recording
+from pipeline.viz import (
+    DatasetView,
+    outcome_matrix,
+    outcome_matrix_per_group,
+    write_summary_recording,
+)
 
 SUMMARY_RECORDING = "summary.rrd"
 
@@ -39,7 +45,7 @@ def score_meta_test(params: ScoreParams, ctx) -> None:
     rng = stream_rng("bootstrap", params.seed)
     split = view.bank.tasks[0].split if view.bank.tasks else "meta_test"
     table = method_rows(grids, suite.group_name, params.replicates, rng)
-    labels, counts, _ = outcome_matrix(view)
+    labels, counts, cells = outcome_matrix(view)
     keypoints = KEYPOINTS in view.info["features"]
     sees = "vision" if view.camera_keys else "keypoints" if keypoints else "state"
     name = results_key(suite, sees)
@@ -53,6 +59,7 @@ def score_meta_test(params: ScoreParams, ctx) -> None:
                 "columns": "phase II (re-trial, pi_II)",
                 "labels": list(labels),
                 "counts": counts.tolist(),
+                f"per_{suite.group_name}": outcome_matrix_per_group(view, labels, cells),
             }
         },
     }
