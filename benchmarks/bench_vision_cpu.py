@@ -59,6 +59,12 @@ def main() -> None:
         gym.make("wtl/Gripper-v0", obs_type="pixels_agent_pos"), model, policy_view
     )
     wrapped.reset(seed=0)
+    # the scene as it was before its light stopped casting a shadow (a 1,024 shadow map):
+    # set on the model before the first render, which makes the rendering context
+    shadowed = gym.make("wtl/Gripper-v0", obs_type="pixels_agent_pos")
+    shadowed.reset(seed=0)
+    shadowed.unwrapped.model.light_castshadow[:] = 1
+    shadowed.unwrapped.model.vis.quality.shadowsize = 1024
 
     def step(e):
         def go():
@@ -67,6 +73,9 @@ def main() -> None:
                 e.reset()
 
         return go
+
+    def render(e):  # the same scene and pose every frame: no reset rebuilds the model
+        return lambda: e.unwrapped.mujoco_renderer.render("rgb_array")
 
     trainer = SpatialAutoencoder(keypoints=args.keypoints)
     optimizer = torch.optim.Adam(trainer.parameters(), lr=1e-3)
@@ -81,6 +90,8 @@ def main() -> None:
     rows = [
         ("env step, state observations", rate(step(state_env), n, rounds), "steps/s"),
         ("env step + 300x220 render", rate(step(camera_env), n, rounds), "steps/s"),
+        ("300x220 render alone", rate(render(camera_env), n, rounds), "frames/s"),
+        ("the same with the old shadow", rate(render(shadowed), n, rounds), "frames/s"),
         (
             "policy view (crop + resize to 100x100)",
             rate(lambda: policy_view(frame), n, rounds),

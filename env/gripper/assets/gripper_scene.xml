@@ -10,7 +10,6 @@
   <size memory="4M"/>
   <visual>
     <global offwidth="300" offheight="220"/>
-    <quality shadowsize="1024"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
   </visual>
   <default>
@@ -27,7 +26,10 @@
     </default>
   </default>
   <worldbody>
-    <light pos="0 -0.3 1.2" dir="0 0.2 -1" directional="true" diffuse="0.5 0.5 0.5"/>
+    <!-- no shadow: on a CPU (Mesa's software EGL) the shadow pass was most of a frame's
+         render (the scene camera 2-3x faster without it); the camera still sees the table,
+         the gripper and each object's own shading -->
+    <light pos="0 -0.3 1.2" dir="0 0.2 -1" directional="true" diffuse="0.5 0.5 0.5" castshadow="false"/>
     <camera name="scene" pos="0 -0.78 0.62" xyaxes="1 0 0 0 0.62 0.785" fovy="45"/>
     <geom name="floor" type="plane" size="2 2 0.1" pos="0 0 -0.75" rgba="0.35 0.35 0.38 1"/>
     <!-- priority: the table's own friction applies to what slides on it -->
