@@ -12,12 +12,15 @@ Run alone: ``uv run python benchmarks/bench_vision_cpu.py``
 from __future__ import annotations
 
 import argparse
+import copy
 import statistics
 import time
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import torch
+from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 
 import env  # noqa: F401  (registers the wtl/ envs; sets MUJOCO_GL=egl)
 from env.gripper.camera import policy_view
@@ -34,6 +37,24 @@ def rate(fn, n: int, rounds: int) -> float:
             fn()
         rates.append(n / (time.perf_counter() - started))
     return statistics.median(rates)
+
+
+def shadowed_renderer(camera_env):
+    """The camera env's renderer, the same pose every call, on a copy of its model (the env's
+    is the one every env of its object set shares) whose light casts a shadow into a 1,024 x
+    1,024 map, as the scene did before commit 5d19f84: set before the renderer makes its
+    context, which sizes the map."""
+    inner = camera_env.unwrapped
+    model = copy.copy(inner.model)
+    model.light_castshadow[:] = 1
+    model.vis.quality.shadowsize = 1024
+    data = mujoco.MjData(model)
+    data.qpos[:] = inner.data.qpos
+    mujoco.mj_forward(model, data)
+    renderer = MujocoRenderer(
+        model, data, None, inner.width, inner.height, 1000, None, "scene", None
+    )
+    return lambda: renderer.render("rgb_array")
 
 
 def main() -> None:
@@ -59,12 +80,8 @@ def main() -> None:
         gym.make("wtl/Gripper-v0", obs_type="pixels_agent_pos"), model, policy_view
     )
     wrapped.reset(seed=0)
-    # the scene as it was before its light stopped casting a shadow (a 1,024 shadow map):
-    # set on the model before the first render, which makes the rendering context
-    shadowed = gym.make("wtl/Gripper-v0", obs_type="pixels_agent_pos")
-    shadowed.reset(seed=0)
-    shadowed.unwrapped.model.light_castshadow[:] = 1
-    shadowed.unwrapped.model.vis.quality.shadowsize = 1024
+    plain = lambda: camera_env.unwrapped.mujoco_renderer.render("rgb_array")  # noqa: E731
+    shadowed = shadowed_renderer(camera_env)
 
     def step(e):
         def go():
@@ -73,9 +90,6 @@ def main() -> None:
                 e.reset()
 
         return go
-
-    def render(e):  # the same scene and pose every frame: no reset rebuilds the model
-        return lambda: e.unwrapped.mujoco_renderer.render("rgb_array")
 
     trainer = SpatialAutoencoder(keypoints=args.keypoints)
     optimizer = torch.optim.Adam(trainer.parameters(), lr=1e-3)
@@ -90,8 +104,8 @@ def main() -> None:
     rows = [
         ("env step, state observations", rate(step(state_env), n, rounds), "steps/s"),
         ("env step + 300x220 render", rate(step(camera_env), n, rounds), "steps/s"),
-        ("300x220 render alone", rate(render(camera_env), n, rounds), "frames/s"),
-        ("the same with the old shadow", rate(render(shadowed), n, rounds), "frames/s"),
+        ("300x220 render alone", rate(plain, n, rounds), "frames/s"),
+        ("the same with the old shadow", rate(shadowed, n, rounds), "frames/s"),
         (
             "policy view (crop + resize to 100x100)",
             rate(lambda: policy_view(frame), n, rounds),

@@ -27,7 +27,7 @@
   </default>
   <worldbody>
     <!-- no shadow: on a CPU (Mesa's software EGL) the shadow pass was most of a frame's
-         render (the scene camera 2-3x faster without it); the camera still sees the table,
+         render (the scene camera ~2x faster without it); the camera still sees the table,
          the gripper and each object's own shading -->
     <light pos="0 -0.3 1.2" dir="0 0.2 -1" directional="true" diffuse="0.5 0.5 0.5" castshadow="false"/>
     <camera name="scene" pos="0 -0.78 0.62" xyaxes="1 0 0 0 0.62 0.785" fovy="45"/>
