@@ -448,7 +448,7 @@ presets:
     gripper_rollouts: {curve_tasks: 8, batch_envs: 16, deps: {mil_maml: null}}
   # Vision on 2 CPU cores (docs/vision.md): the 768 tasks' demos with the camera, a frozen
   # keypoint encoder, and the default preset's state-space policies on the 7 gripper values
-  # and 16 keypoints (never the objects' true poses), 2 seeds, 1 trial per task
+  # and 16 keypoints (never the objects' true poses), 2 seeds, 2 trials per task
   vision_cpu:
     gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}
     gripper_keypoint_encoder: {keypoints: 16, steps: 2000}
@@ -467,7 +467,9 @@ presets:
     gripper_wtl_trial:
       <<: *keypoint_train
       policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv, mdn_components: 20}
-    gripper_trials: {trials_per_task: 1, batch_envs: 32, deps: {demos: gripper_keypoint_demos}}
+    # 2 trials per meta-train task (the paper: 1): the state-space meta_val's 1 -> 2 gain,
+    # checked on this preset's meta_val against 1 (docs/vision.md)
+    gripper_trials: {trials_per_task: 2, batch_envs: 32, deps: {demos: gripper_keypoint_demos}}
     gripper_wtl:
       <<: *keypoint_train
       deps: {demos: gripper_keypoint_demos}
