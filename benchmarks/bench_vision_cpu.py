@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import itertools
 import statistics
 import time
 
@@ -24,6 +25,7 @@ from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 
 import env  # noqa: F401  (registers the wtl/ envs; sets MUJOCO_GL=egl)
 from env.gripper.camera import policy_view
+from env.gripper.tasks import N_SETS, GripperTask
 from pipeline.keypoint_encoder import KeypointObservation, encode_frames
 from policies.blocks.spatial_autoencoder import SpatialAutoencoder
 
@@ -39,15 +41,18 @@ def rate(fn, n: int, rounds: int) -> float:
     return statistics.median(rates)
 
 
-def shadowed_renderer(camera_env):
+def renderer_as_before(camera_env, shadow: bool):
     """The camera env's renderer, the same pose every call, on a copy of its model (the env's
-    is the one every env of its object set shares) whose light casts a shadow into a 1,024 x
-    1,024 map, as the scene did before commit 5d19f84: set before the renderer makes its
-    context, which sizes the map."""
+    is the one every env of its object set shares) with the scene's render settings before
+    commit 5d19f84 removed its shadow (``shadow``: a light that casts one into a 1,024 x
+    1,024 map) and before the next one removed its 4x multisampling; set before the renderer
+    makes its context, which sizes its buffers."""
     inner = camera_env.unwrapped
     model = copy.copy(inner.model)
-    model.light_castshadow[:] = 1
-    model.vis.quality.shadowsize = 1024
+    model.vis.quality.offsamples = 4
+    if shadow:
+        model.light_castshadow[:] = 1
+        model.vis.quality.shadowsize = 1024
     data = mujoco.MjData(model)
     data.qpos[:] = inner.data.qpos
     mujoco.mj_forward(model, data)
@@ -55,6 +60,18 @@ def shadowed_renderer(camera_env):
         model, data, None, inner.width, inner.height, 1000, None, "scene", None
     )
     return lambda: renderer.render("rgb_array")
+
+
+def reset_to_another_object_set(camera_env):
+    """A reset into a task of the next object set, then its first frame: what a camera
+    episode pays when its sub-env's last task had other objects (a new model and context)."""
+    sets = itertools.cycle(range(N_SETS))
+
+    def reset():
+        task = GripperTask("button", 1, next(sets), demo_slot=0, layout_seed=0)
+        camera_env.reset(options={"task": task})
+
+    return reset
 
 
 def main() -> None:
@@ -81,7 +98,8 @@ def main() -> None:
     )
     wrapped.reset(seed=0)
     plain = lambda: camera_env.unwrapped.mujoco_renderer.render("rgb_array")  # noqa: E731
-    shadowed = shadowed_renderer(camera_env)
+    multisampled = renderer_as_before(camera_env, shadow=False)
+    shadowed = renderer_as_before(camera_env, shadow=True)
 
     def step(e):
         def go():
@@ -105,7 +123,13 @@ def main() -> None:
         ("env step, state observations", rate(step(state_env), n, rounds), "steps/s"),
         ("env step + 300x220 render", rate(step(camera_env), n, rounds), "steps/s"),
         ("300x220 render alone", rate(plain, n, rounds), "frames/s"),
-        ("the same with the old shadow", rate(shadowed, n, rounds), "frames/s"),
+        ("the same with 4x multisampling (before)", rate(multisampled, n, rounds), "frames/s"),
+        ("the same with the shadow too (before 5d19f84)", rate(shadowed, n, rounds), "frames/s"),
+        (
+            "reset to another object set + its first frame",
+            rate(reset_to_another_object_set(camera_env), max(1, n // 5), rounds),
+            "resets/s",
+        ),
         (
             "policy view (crop + resize to 100x100)",
             rate(lambda: policy_view(frame), n, rounds),

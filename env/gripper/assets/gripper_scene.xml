@@ -10,6 +10,10 @@
   <size memory="4M"/>
   <visual>
     <global offwidth="300" offheight="220"/>
+    <!-- no multisampling, no shadow map: on a CPU (Mesa's software EGL) 4x multisampling
+         made a frame ~2x slower, and an unused shadow map still cost every new rendering
+         context its allocation (the light casts none, below) -->
+    <quality offsamples="0" shadowsize="0"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
   </visual>
   <default>
