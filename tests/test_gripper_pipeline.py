@@ -159,3 +159,38 @@ def test_bc_sac_success_per_trial_budget_against_wtls_one_trial(smoke_pipeline, 
     assert (paths["gripper_bc_sac"] / "figure9.png").stat().st_size > 1000
     assert main(["results", "--preset", "smoke", "--out", str(out)]) == 0
     assert "BC + SAC per trial budget" in capsys.readouterr().out
+
+
+def test_retrial_failures_counts_each_step_of_the_task_from_the_rollouts(smoke_pipeline, capsys):
+    import sys
+
+    from conftest import ROOT
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from retrial_failures import per_episode, table
+
+    from pipeline.viz import DatasetView
+
+    config, out, paths = smoke_pipeline
+    root = paths["gripper_rollouts"]
+    rows = table(
+        DatasetView.open(root),
+        per_episode(root, "target_slot", "first")[:, 0],
+        per_episode(root, "episode_facts", "last"),
+    )
+    assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
+    results = json.loads(capsys.readouterr().out)
+    matrix = results["outcome_matrices"]["gripper_state"]["per_family"]
+    _, tasks = _test_tasks(paths)
+    n_seeds = len(config.stages["gripper_wtl"].params["seeds"])
+    for family, counts in matrix.items():
+        n = sum(t.facts["family"] == family for t in tasks) * n_seeds
+        assert rows[(family, "wtl")]["episodes"] == rows[(family, "mil")]["episodes"] == n
+        # the re-trials after each trial outcome: the matrix's rows, their successes its last column
+        for i, label in enumerate(OUTCOMES):
+            after = rows.get((family, f"wtl after {label}"), {"episodes": 0, "success": 0})
+            assert after["episodes"] == sum(counts[i]) and after["success"] == counts[i][2]
+    for (family, name), c in rows.items():
+        if family == "pick_place":  # a place counts only after the lift, a success is a place
+            assert c["lifted"] >= c["placed"] >= c["success"], name
+        assert c["success"] <= c["episodes"] and ("placed" in c) == (family == "pick_place")
