@@ -133,7 +133,8 @@ def variant_spec(spec: dict, target: str, variants: list[Variant]) -> tuple[dict
                     entry = copy.deepcopy(preset[name])
                     if name == rollouts and "deps" in entry:  # keep the variant's binding
                         entry["deps"] = {r: u for r, u in entry["deps"].items() if r in deps}
-                    preset[new] = entry
+                    # a preset's params override the stage's: the variant's must win over both
+                    preset[new] = _merge(entry, variant.overrides.get(name, {}))
         scores.append(target + suffix)
     return spec, scores
 

@@ -75,6 +75,13 @@ def test_a_variant_copies_what_it_changes_and_what_depends_on_it(tmp_path):
         before = stage_versions(load_config(ROOT / "stages.yaml", preset))
         after = stage_versions(load_config(path, preset))
         assert all(after[name]["version"] == facts["version"] for name, facts in before.items())
+    # a preset that sets the overridden key (vision_cpu: 2 trials per task) yields to the variant
+    path.write_text(yaml.safe_dump(variant_spec(SPEC, "gripper_eval", [variant])[0]))
+    loaded = load_config(path, "vision_cpu")
+    assert loaded.stages["gripper_trials"].params["trials_per_task"] == 2
+    assert loaded.stages["gripper_trials__one"].params["trials_per_task"] == 1
+    versions = stage_versions(loaded)
+    assert versions["gripper_trials__one"]["version"] != versions["gripper_trials"]["version"]
     with pytest.raises(SystemExit, match="no stage named gripper_nope"):
         variant_spec(SPEC, "gripper_eval", [Variant("x", {"gripper_nope": {"lr": 1}})])
 
