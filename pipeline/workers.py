@@ -17,7 +17,8 @@ parent and is raised there; ``report_progress(n)`` in a job reaches the pool's
 training seeds, its trial policy's seeds) in processes of their own, results in order. A
 worker that dies (killed, out of memory) is an error naming its job. Closing the pool (or
 leaving its ``with`` block by an exception) stops the workers with SIGTERM, which they turn
-into ``SystemExit`` so that a stage's ``finally`` clauses run.
+into ``SystemExit`` so that a stage's ``finally`` clauses run; a worker whose parent dies
+without closing it (killed outright) stops the same way within a second.
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
@@ -107,9 +110,24 @@ def in_worker() -> bool:
     return _slot is not None
 
 
+def _stop_with_parent(poll_s: float = 1.0) -> None:
+    """Stop this worker (a TERM, so its job unwinds) once its parent is gone: a runner killed
+    outright (SIGKILL, the OOM killer, a script's plain TERM) cannot close its pool, and an
+    orphaned worker would run its stage to the end and publish it, minutes of CPU later."""
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(poll_s)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, name="stop-with-parent", daemon=True).start()
+
+
 def _serve(conn: Connection, threads: int, index: int, preload: tuple[str, ...]) -> None:
     enter_pool(index, lambda n, postfix: conn.send(_Progress(n, postfix)))
     unwind_on_sigterm()
+    _stop_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C: the parent stops us with TERM
     limit_torch_threads(threads)
     for module in preload:  # now, as the parent starts, not when the first job comes
@@ -149,7 +167,7 @@ class WorkerPool:
         for index in range(size):
             parent, child = context.Pipe()
             # not a daemon: a stage may start processes of its own (BC + SAC's agents); an
-            # orphaned worker ends at its pipe's EOF
+            # orphaned worker stops its job (_stop_with_parent) or ends at its pipe's EOF
             process = context.Process(target=_serve, args=(child, threads, index, preload))
             process.start()
             child.close()

@@ -87,6 +87,29 @@ def test_two_runs_on_one_out_compute_each_stage_once(tmp_path):
     assert reused, logs
 
 
+def test_a_runner_killed_outright_stops_its_workers_stages(tmp_path):
+    # two stages at once, so they run in the pool's workers; the slow one sleeps a minute
+    slower = toy_stages.FAULT_PIPELINE.replace("sleep_s: 1.5", "sleep_s: 60")
+    path, out = _write(tmp_path, slower), tmp_path / "out"
+    runner = _wtl(path, out, "run", "slow", "files", "-j", "2")
+    for line in runner.stdout:  # the worker is inside the slow stage
+        if line.startswith("[run]") and " slow " in line:
+            break
+    deadline = time.monotonic() + 60
+    while not list((out / "slow").glob(".tmp-*")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert list((out / "slow").glob(".tmp-*"))
+    runner.kill()  # SIGKILL: no handler runs, the pool is never closed
+    runner.wait()
+    deadline = time.monotonic() + 30
+    while list((out / "slow").glob(".tmp-*")) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    # the orphaned worker unwound its stage within seconds (not after its minute) and
+    # published nothing
+    assert not list((out / "slow").glob(".tmp-*"))
+    assert not [d for d in (out / "slow").iterdir() if is_complete(d)]
+
+
 def test_a_live_temp_dir_of_another_host_is_left_alone(tmp_path):
     path, out = _write(tmp_path), tmp_path / "out"
     config = load_config(path)
