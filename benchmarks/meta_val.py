@@ -91,13 +91,23 @@ def _merge(params: dict, overrides: dict) -> dict:
     return out
 
 
-def variant_spec(spec: dict, target: str, variants: list[Variant]) -> tuple[dict, list[str]]:
+def variant_spec(
+    spec: dict, target: str, variants: list[Variant], preset: str = "default"
+) -> tuple[dict, list[str]]:
     """stages.yaml's content with each variant's stages added; returns it and the variants'
-    scoring stages (in order). ``target`` is a scoring stage (its input: the rollouts)."""
+    scoring stages (in order). ``target`` is a scoring stage (its input: the rollouts).
+    What a variant copies follows the graph as ``preset`` wires it (a preset may rebind a
+    stage's inputs: vision_cpu trains on the keypoint demos)."""
     spec = copy.deepcopy(spec)
     stages, presets = spec["stages"], spec.get("presets") or {}
     if target not in stages:
         raise SystemExit(f"--target: no stage named {target!r}")
+    wiring = presets.get(preset) or {}
+
+    def deps_of(name: str) -> dict[str, str]:
+        deps = {**(stages[name].get("deps") or {}), **((wiring.get(name) or {}).get("deps") or {})}
+        return {role: up for role, up in deps.items() if up is not None}
+
     rollouts = stages[target]["deps"]["rollouts"]
     scores = []
     for variant in variants:
@@ -105,20 +115,20 @@ def variant_spec(spec: dict, target: str, variants: list[Variant]) -> tuple[dict
         if unknown:
             raise SystemExit(f"variant {variant.name!r}: no stage named {', '.join(unknown)}")
         suffix = "__" + variant.name
-        deps = dict(stages[rollouts]["deps"])
+        deps = deps_of(rollouts)
         if variant.methods is not None:
             wanted = set(variant.methods) | {method(m).needs for m in variant.methods} - {None}
             deps = {role: up for role, up in deps.items() if role == "demos" or role in wanted}
         renamed: dict[str, str] = {}
-        for name in _closure(stages, list(deps.values())):  # in dependency order
-            upstream = (stages[name].get("deps") or {}).values()
+        for name in _closure(stages, deps_of, list(deps.values())):  # in dependency order
+            upstream = deps_of(name).values()
             if name in variant.overrides or renamed.keys() & set(upstream):
                 renamed[name] = name + suffix
         copies = {rollouts: (rollouts + suffix, deps), target: (target + suffix, None)}
         copies.update({name: (new, None) for name, new in renamed.items()})
         for name, (new, bound) in copies.items():
             stage = copy.deepcopy(stages[name])
-            stage_deps = bound if bound is not None else stage.get("deps") or {}
+            stage_deps = bound if bound is not None else deps_of(name)
             stage["deps"] = {r: renamed.get(d, d) for r, d in stage_deps.items()}
             if name == target:
                 stage["deps"] = {"rollouts": rollouts + suffix}
@@ -131,23 +141,32 @@ def variant_spec(spec: dict, target: str, variants: list[Variant]) -> tuple[dict
             for preset in presets.values():
                 if preset and name in preset:
                     entry = copy.deepcopy(preset[name])
-                    if name == rollouts and "deps" in entry:  # keep the variant's binding
-                        entry["deps"] = {r: u for r, u in entry["deps"].items() if r in deps}
+                    if "deps" in entry:  # the preset's wiring, onto the variant's copies
+                        entry["deps"] = {
+                            r: renamed.get(u, u)
+                            for r, u in entry["deps"].items()
+                            if name != rollouts or r in deps  # keep the variant's binding
+                        }
                     # a preset's params override the stage's: the variant's must win over both
                     preset[new] = _merge(entry, variant.overrides.get(name, {}))
         scores.append(target + suffix)
     return spec, scores
 
 
-def _closure(stages: dict, targets: list[str]) -> list[str]:
-    """``targets`` and everything they depend on, in stages.yaml's (dependency) order."""
-    needed, todo = set(), list(targets)
-    while todo:
-        name = todo.pop()
-        if name not in needed:
-            needed.add(name)
-            todo += list((stages[name].get("deps") or {}).values())
-    return [name for name in stages if name in needed]
+def _closure(stages: dict, deps_of, targets: list[str]) -> list[str]:
+    """``targets`` and everything they depend on (``deps_of``), each after its inputs (a
+    preset's wiring need not follow stages.yaml's order: the keypoint stages come last)."""
+    order: list[str] = []
+
+    def visit(name: str) -> None:
+        if name not in order:
+            for upstream in deps_of(name).values():
+                visit(upstream)
+            order.append(name)
+
+    for name in sorted(targets, key=list(stages).index):
+        visit(name)
+    return order
 
 
 def sweep_variants(
@@ -184,7 +203,7 @@ def run_variants(
 ) -> dict[str, dict]:
     """Run every variant's meta_val scoring (``jobs`` stages side by side, one torch thread
     each, as ``wtl run``); returns {variant: its results file}."""
-    spec, scores = variant_spec(yaml.safe_load(Path(config).read_text()), target, variants)
+    spec, scores = variant_spec(yaml.safe_load(Path(config).read_text()), target, variants, preset)
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=".", delete=False) as f:
         yaml.safe_dump(spec, f, sort_keys=False)
         path = Path(f.name)

@@ -100,6 +100,28 @@ def test_a_variant_of_one_method_evaluates_and_copies_only_that_method():
     assert set(spec["stages"]["gripper_rollouts__w"]["deps"]) == {"demos", "wtl", "wtl_trial"}
 
 
+def test_a_variant_follows_the_presets_wiring(tmp_path):
+    """vision_cpu trains on the keypoint demos (a preset's rebinding): a variant of the
+    keypoint encoder copies everything between it and the meta_val rollouts."""
+    variant = parse_variant("enc:gripper_keypoint_encoder.steps=4000")
+    spec, _ = variant_spec(SPEC, "gripper_eval", [variant], "vision_cpu")
+    copied = {name.removesuffix("__enc") for name in spec["stages"] if name.endswith("__enc")}
+    assert {"gripper_keypoint_encoder", "gripper_keypoint_demos", "gripper_bc"} <= copied
+    assert {"gripper_trials", "gripper_wtl", "gripper_rollouts", "gripper_eval"} <= copied
+    assert "gripper_demos" not in copied and "gripper_mil_maml" not in copied
+    path = tmp_path / "variants.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    config = load_config(path, "vision_cpu")
+    assert config.stages["gripper_keypoint_encoder__enc"].params["steps"] == 4000
+    assert config.stages["gripper_rollouts__enc"].deps["demos"] == "gripper_keypoint_demos__enc"
+    assert config.stages["gripper_mil__enc"].deps["demos"] == "gripper_keypoint_demos__enc"
+    versions = stage_versions(config)
+    assert versions["gripper_rollouts__enc"]["version"] != versions["gripper_rollouts"]["version"]
+    # the unchanged stages keep the preset's versions
+    before = stage_versions(load_config(ROOT / "stages.yaml", "vision_cpu"))
+    assert all(versions[name]["version"] == f["version"] for name, f in before.items())
+
+
 def test_the_sweep_is_the_same_grid_for_every_method():
     stages = ["gripper_bc", "gripper_wtl", "reacher_mil_maml"]
     variants = sweep_variants(SPEC, stages, [10, 20], [1e-3, 3e-3])
