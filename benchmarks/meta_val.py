@@ -138,9 +138,9 @@ def variant_spec(
             if name == target:
                 stage["params"]["summary_recording"] = False
             stages[new] = stage
-            for preset in presets.values():
-                if preset and name in preset:
-                    entry = copy.deepcopy(preset[name])
+            for entries in presets.values():  # every preset's settings, for the copy too
+                if entries and name in entries:
+                    entry = copy.deepcopy(entries[name])
                     if "deps" in entry:  # the preset's wiring, onto the variant's copies
                         entry["deps"] = {
                             r: renamed.get(u, u)
@@ -148,7 +148,7 @@ def variant_spec(
                             if name != rollouts or r in deps  # keep the variant's binding
                         }
                     # a preset's params override the stage's: the variant's must win over both
-                    preset[new] = _merge(entry, variant.overrides.get(name, {}))
+                    entries[new] = _merge(entry, variant.overrides.get(name, {}))
         scores.append(target + suffix)
     return spec, scores
 
