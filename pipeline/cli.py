@@ -57,7 +57,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_results(args: argparse.Namespace) -> int:
     from pipeline.results import collect_results, format_table
 
-    config = load_config(args.config, args.preset)
+    config = load_config(args.config, args.preset, cached=True)  # reads files, runs nothing
     notes: list[str] = []
     results = collect_results(config, args.out, notes)
     for note in notes:

@@ -520,6 +520,14 @@ def test_status_from_the_cache_imports_nothing_heavy_and_says_the_same(tmp_path,
     assert first[:-1] == second[:-1]
     fresh = load_config(ROOT / "stages.yaml", "smoke")
     assert [line.line() for line in status(fresh, out)] == second[:-1]
+    # `wtl results` reads the same cache: no results here, said without importing torch
+    args[0] = "results"
+    done = subprocess.run(
+        [sys.executable, "-c", probe.replace("main(sys.argv[1:])", "print(main(sys.argv[1:]))"),
+         *args], env=env, capture_output=True, text=True,
+    )  # fmt: skip
+    assert "no results under" in done.stdout + done.stderr, done.stderr
+    assert done.stdout.splitlines()[-1] == "heavy: []", done.stdout
 
 
 def test_the_config_cache_follows_the_file(tmp_path, monkeypatch):
