@@ -29,7 +29,7 @@ from typing import Any
 import yaml
 
 from pipeline import config_cache
-from pipeline.registry import RegisteredStage, registered_stages
+from pipeline.registry import RegisteredStage, registered_stages, stages_named
 from pipeline.typecheck import FieldError, matches, type_name
 
 DEFAULT_PRESET = "default"
@@ -162,7 +162,7 @@ def _validate(text: str, path: Path, preset: str) -> PipelineConfig:
     if not isinstance(raw_presets, dict):
         raise ConfigError(f"{where}: 'presets' must be a mapping of preset name -> overrides")
 
-    registry = registered_stages()
+    registry = stages_named(b.get("fn") for b in raw_stages.values() if isinstance(b, dict))
     declared: dict[str, tuple[RegisteredStage, dict[str, str], dict[str, Any], tuple]] = {}
     for name, body in raw_stages.items():
         key = f"{where}: stages.{name}"
@@ -176,7 +176,8 @@ def _validate(text: str, path: Path, preset: str) -> PipelineConfig:
         fn = body.get("fn")
         if fn not in registry:
             raise ConfigError(
-                f"{key}.fn: unknown stage function {fn!r}; registered: {sorted(registry)}"
+                f"{key}.fn: unknown stage function {fn!r}; registered: "
+                f"{sorted(registered_stages())}"
             )
         registered = registry[fn]
         deps = body.get("deps") or {}

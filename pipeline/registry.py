@@ -7,11 +7,12 @@ output it materialises. The runner looks stages up here and knows nothing else a
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import importlib
 import importlib.util
 import pkgutil
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import cache
 from typing import Literal
@@ -87,6 +88,40 @@ def _import_stage_modules() -> None:
     """Once per process: a stage module added while a pipeline runs is not picked up."""
     for name in stage_module_names():
         importlib.import_module(name)
+
+
+@cache
+def _stage_index() -> dict[str, str]:
+    """Stage function name -> the stage module that registers it, read from the modules'
+    source (``@stage("name", ...)``) without importing any, once per process."""
+    index = {}
+    for module in stage_module_names():
+        origin = importlib.util.find_spec(module).origin
+        tree = ast.parse(open(origin, encoding="utf-8").read(), origin)
+        for node in ast.walk(tree):
+            if (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Name)
+                and node.func.id == "stage"
+                and node.args
+                and isinstance(node.args[0], ast.Constant)
+            ):
+                index[node.args[0].value] = module
+    return index
+
+
+def stages_named(names: Iterable[str]) -> dict[str, RegisteredStage]:
+    """The registered stages among ``names``, importing only the stage modules that define
+    them (a pipeline of a few stages, or of stages registered elsewhere, such as a test's,
+    imports no other stage's torch and lerobot). Every stage module is imported where a name
+    is not found that way, so a name missing from the result is registered nowhere."""
+    wanted = {name for name in names if isinstance(name, str)}
+    for name in wanted - set(_REGISTRY):
+        if (module := _stage_index().get(name)) is not None:
+            importlib.import_module(module)
+    if not wanted <= set(_REGISTRY):
+        _import_stage_modules()
+    return {name: _REGISTRY[name] for name in wanted if name in _REGISTRY}
 
 
 def get_stage(name: str) -> RegisteredStage:

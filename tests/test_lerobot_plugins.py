@@ -71,14 +71,16 @@ def test_stock_lerobot_loads_every_policy_type(smoke_pipeline, tmp_path):
     ]
 
 
-def lerobot_eval(policy: Path, env_type: str, out: Path, episodes: int):
+def lerobot_eval(policy: Path, env_type: str, out: Path, episodes: int, batch: int = 0):
+    """``batch``: episodes per vector env (0: all of them in one, LeRobot's async env of a
+    process per episode; 1: LeRobot's sync env, no env processes)."""
     return subprocess.run(
         [
             str(BIN / "lerobot-eval"),
             f"--policy.path={policy}",
             f"--env.type={env_type}",
             f"--eval.n_episodes={episodes}",
-            f"--eval.batch_size={episodes}",
+            f"--eval.batch_size={batch or episodes}",
             f"--output_dir={out}",
         ],
         cwd=out.parent,
@@ -92,8 +94,11 @@ def lerobot_eval(policy: Path, env_type: str, out: Path, episodes: int):
 @pytest.mark.parametrize("suite", ["reacher", "gripper"])
 def test_stock_lerobot_eval_runs_our_bc_on_our_env(smoke_pipeline, tmp_path, suite):
     _, _, paths = smoke_pipeline
+    # the reacher in LeRobot's default async env (its env processes import our plugin), the
+    # gripper in its sync env: each env process pays LeRobot's ~15 s import once more
+    batch = 1 if suite == "gripper" else 0
     result = lerobot_eval(
-        Path(paths[f"{suite}_bc"]) / "seed_0", f"wtl_{suite}", tmp_path / "eval", 2
+        Path(paths[f"{suite}_bc"]) / "seed_0", f"wtl_{suite}", tmp_path / "eval", 2, batch
     )
     assert result.returncode == 0, result.stderr[-3000:]
     info = json.loads((tmp_path / "eval" / "eval_info.json").read_text())

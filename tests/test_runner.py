@@ -530,6 +530,35 @@ def test_status_from_the_cache_imports_nothing_heavy_and_says_the_same(tmp_path,
     assert done.stdout.splitlines()[-1] == "heavy: []", done.stdout
 
 
+def test_a_pipeline_imports_only_the_stage_modules_it_declares(tmp_path):
+    """Validating and running a file imports the modules of its own stages' functions (found
+    in their source), not every stage module with its torch and lerobot; an unknown function
+    still lists every registered one."""
+    path = write(
+        tmp_path, PIPELINE.replace("presets:", "  demos:\n    fn: reacher_demos\npresets:")
+    )
+    (tmp_path / "toy").mkdir()
+    probe = textwrap.dedent(f"""
+        import sys; sys.path.insert(0, {str(Path(__file__).parent)!r})
+        import toy_stages
+        from pipeline.config import load_config
+        from pipeline.runner import run
+        config = load_config({str(write(tmp_path / "toy", PIPELINE))!r})
+        run(config, {str(tmp_path / "out")!r}, quiet=True, log=lambda *_: None)
+        ours = lambda: sorted(m for m in sys.modules if m.startswith("pipeline.stages."))
+        print(ours(), "torch" in sys.modules)
+        load_config({str(path)!r})
+        print(ours())
+    """)  # fmt: skip
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    toy_only, with_demos = done.stdout.splitlines()
+    assert toy_only == "[] False"
+    assert with_demos == "['pipeline.stages.reacher_demos']"
+    with pytest.raises(ConfigError, match="registered: .*'train_policy'"):
+        load_config(write(tmp_path, "stages:\n  a:\n    fn: nope\n"))
+
+
 def test_the_config_cache_follows_the_file(tmp_path, monkeypatch):
     monkeypatch.setenv("WTL_CACHE_DIR", str(tmp_path / "cache"))
     path = write(tmp_path)
