@@ -63,7 +63,7 @@ _CAMERA_TINY = f"""
     gripper_demos: {{images: true, extra_train_tasks: 0, train_sets: 1, val_sets: 0,
                     test_sets: 1, batch_envs: 8}}
     gripper_keypoint_encoder: {{keypoints: {KEYPOINTS}, channels: 8, target_size: 16,
-                               steps: 10, batch_windows: 4, log_every: 5}}
+                               steps: 10, batch_windows: 4, log_every: 5, pose_weight: 1.0}}
     gripper_bc: &tiny
       {{steps: 10, batch_tasks: 4, seeds: [0], snapshots: 1, log_every: 5,
        deps: {{demos: gripper_keypoint_demos}},

@@ -50,6 +50,13 @@ def test_the_demos_frames_become_keypoints_by_the_frozen_encoder(keypoint_pipeli
         atol=1e-5,
     )
     assert np.abs(keypoints["observation.keypoints"]).max() <= 1.0
+    # trained with the pose term (the tiny preset's): the 5 parts' x, y, z, and its loss logged
+    assert (
+        json.loads((root / header["keypoint_encoder"] / "config.json").read_text())["pose_dim"]
+        == 15
+    )
+    log = (made["gripper_keypoint_encoder"] / "train_log.csv").read_text().splitlines()
+    assert log[0] == "step,loss,reconstruction,pose" and len(log) == 3
     # policies see [state, keypoints]
     bank = load_episode_bank(root)
     assert bank.states.shape[-1] == 25 + 2 * KEYPOINTS
@@ -121,6 +128,50 @@ def test_the_spatial_autoencoder_learns_to_rebuild_its_frames():
     assert np.mean(losses[-10:]) < 0.5 * np.mean(losses[:3])
     keypoints = model.keypoints(images[:, 0])
     assert keypoints.shape == (64, 8) and keypoints.abs().max() <= 1.0
+
+
+def test_the_pose_term_puts_the_keypoints_where_the_scene_positions_are():
+    """Frames of a dim square (barely worth reconstructing) at random places, its position
+    as the pose target: with the pose term the head finds it, without it the keypoints say
+    little; and the gripper's positions order its objects left to right."""
+    from pipeline.scene_positions import gripper_positions
+
+    rng = np.random.default_rng(0)
+    frames = np.zeros((64, 3, 3, 40, 40), np.float32)
+    where = rng.integers(4, 30, size=(64, 3, 2))
+    for i, t in np.ndindex(64, 3):
+        y, x = where[i, t]
+        frames[i, t, :, y : y + 6, x : x + 6] = 0.05
+    poses = torch.as_tensor((where - where.mean()) / where.std(), dtype=torch.float32)
+    errors = {}
+    for weight in (0.0, 1.0):
+        torch.manual_seed(0)
+        model = SpatialAutoencoder(
+            keypoints=4, channels=8, strides=(2, 1, 1), target_size=10, pose_dim=2
+        )
+        optimizer = torch.optim.Adam(model.parameters(), lr=3e-3)
+        for _ in range(150):
+            loss, logged = model.loss(torch.as_tensor(frames), 0.0, poses, weight)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+        with torch.no_grad():
+            keypoints = model.keypoints(torch.as_tensor(frames).flatten(0, 1)).double().numpy()
+        # a least-squares read-out of the positions from the keypoints
+        design = np.c_[keypoints, np.ones(len(keypoints))]
+        target = poses.flatten(0, 1).double().numpy()
+        fit = np.linalg.lstsq(design, target, rcond=None)[0]
+        errors[weight] = float(np.sqrt(((design @ fit - target) ** 2).mean()))
+    assert "pose" in logged and errors[1.0] < 0.5 * errors[0.0], errors
+    with pytest.raises(ValueError, match="pose_dim"):
+        SpatialAutoencoder(keypoints=2, channels=4, strides=(2,)).loss(
+            torch.as_tensor(frames), 0.0, poses, 1.0
+        )
+    state = np.zeros((2, 25))
+    state[:, 7], state[:, 13] = [0.2, -0.1], [-0.3, 0.4]  # object 0 right, then left
+    parts = gripper_positions(state)
+    assert list(parts["left object"][:, 0]) == [-0.3, -0.1]
+    assert list(parts["right object"][:, 0]) == [0.2, 0.4]
 
 
 def test_wtl_eval_runs_a_keypoint_policy_in_the_camera_env(keypoint_pipeline, tmp_path):
