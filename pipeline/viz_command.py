@@ -48,7 +48,7 @@ def resolve_target(target: str, args: argparse.Namespace) -> Path:
         from pipeline.config import load_config
         from pipeline.runner import output_path
 
-        config = load_config(args.config, args.preset)
+        config = load_config(args.config, args.preset, cached=True)  # only its versions
         if target not in config.stages:
             raise FileNotFoundError(
                 f"wtl viz: {target!r} is neither a directory nor a stage of {args.config} "
