@@ -1,6 +1,6 @@
 """How much of the scene a keypoint encoder's keypoints say: a probe from a keypoint dataset's
-``observation.keypoints`` to the positions its ``observation.state`` records (the gripper,
-each object, each button), fitted on meta-train frames and scored on meta-val frames.
+``observation.keypoints`` to the positions its ``observation.state`` records, fitted on
+meta-train frames and scored on meta-val frames.
 
 A policy on [gripper state, keypoints] can only grasp an object whose position the
 keypoints carry, so this scores an encoder in seconds, before a whole pipeline is trained

@@ -70,6 +70,13 @@ def _tree(path: Path) -> ast.Module:
     return _parse(path, stat.st_mtime_ns, stat.st_size)
 
 
+def source_tree(name: str) -> ast.Module | None:
+    """Module ``name``'s parsed source, found and parsed without importing it (the parse
+    the code versions use, so reading a module for another purpose parses it once)."""
+    path = _module_file(name)
+    return _tree(path) if path is not None else None
+
+
 @cache
 def _parse(path: Path, _mtime: int, _size: int) -> ast.Module:
     """Parsed once per file version (an edited file is parsed again)."""

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 from functools import cache
 from typing import Literal
 
+from pipeline.code_version import source_tree  # the parse the code versions share
+
 OutputKind = Literal["dataset", "checkpoint", "results"]
 
 # Packages whose modules define stages. Importing every module in them fills the registry;
@@ -96,9 +98,8 @@ def _stage_index() -> dict[str, str]:
     source (``@stage("name", ...)``) without importing any, once per process."""
     index = {}
     for module in stage_module_names():
-        origin = importlib.util.find_spec(module).origin
-        tree = ast.parse(open(origin, encoding="utf-8").read(), origin)
-        for node in ast.walk(tree):
+        tree = source_tree(module)
+        for node in ast.walk(tree) if tree is not None else ():
             if (
                 isinstance(node, ast.Call)
                 and isinstance(node.func, ast.Name)
