@@ -65,7 +65,12 @@ class _Worker:
     job: Any = None  # the key of the job it runs, None when idle
 
 
+_terminating = False  # a TERM reached this process: a worker stops once its job has unwound
+
+
 def _terminated(signum, _frame) -> None:
+    global _terminating
+    _terminating = True
     raise SystemExit(128 + signum)
 
 
@@ -117,9 +122,12 @@ def _stop_with_parent(poll_s: float = 1.0) -> None:
     parent = os.getppid()
 
     def watch() -> None:
+        # blocked here, the kernel gives every TERM to the main thread: only there does it
+        # interrupt a blocking call (a pipe's recv) so that its handler runs at once
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM, signal.SIGINT})
         while os.getppid() == parent:
             time.sleep(poll_s)
-        os.kill(os.getpid(), signal.SIGTERM)
+        signal.pthread_kill(threading.main_thread().ident, signal.SIGTERM)
 
     threading.Thread(target=watch, name="stop-with-parent", daemon=True).start()
 
@@ -148,6 +156,10 @@ def _serve(conn: Connection, threads: int, index: int, preload: tuple[str, ...])
             conn.send(outcome)
         except Exception as err:  # an exception that does not pickle: its text does
             conn.send((key, False, RuntimeError(f"{type(outcome[2]).__name__}: {err}")))
+        if _terminating:
+            # the TERM may have come from the pool closing while the job unwound from an
+            # earlier one: waiting for the next job would hold that close for its 30 s
+            return
 
 
 class WorkerPool:

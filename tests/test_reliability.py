@@ -110,6 +110,58 @@ def test_a_runner_killed_outright_stops_its_workers_stages(tmp_path):
     assert not [d for d in (out / "slow").iterdir() if is_complete(d)]
 
 
+NESTED_JOBS = """
+import os, pathlib, time
+from pipeline.workers import map_jobs
+
+def piece(marks, index, progress):
+    pathlib.Path(marks, f"piece_{index}").write_text(str(os.getpid()))
+    time.sleep(60)
+
+def stage(marks):  # a stage that runs its seeds in processes of their own
+    pathlib.Path(marks, "stage").write_text(str(os.getpid()))
+    map_jobs(piece, [(marks, 0), (marks, 1)], processes=2)
+"""
+
+
+def _running(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def test_a_term_to_the_process_group_ends_nested_pools_within_seconds(tmp_path):
+    """A TERM to a runner's process group (a script's timeout, a job scheduler) reaches the
+    stage's worker and its pieces' workers together: each unwinds and exits. A worker that
+    went back to wait for its next job after unwinding held its pool's close for 30 s."""
+    (tmp_path / "nested_jobs.py").write_text(NESTED_JOBS)
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    script = (
+        "import sys, nested_jobs\n"
+        "from pipeline.workers import WorkerPool, unwind_on_sigterm\n"
+        "unwind_on_sigterm()\n"
+        "with WorkerPool(1) as pool:\n"
+        f"    pool.submit('stage', nested_jobs.stage, {str(marks)!r})\n"
+        "    pool.wait()\n"
+    )
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), *sys.path])}
+    runner = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while len(list(marks.iterdir())) < 3 and time.monotonic() < deadline:
+        time.sleep(0.1)
+    pids = [int(mark.read_text()) for mark in marks.iterdir()]
+    assert len(pids) == 3  # the stage's worker and both pieces' workers are in their jobs
+    os.killpg(runner.pid, signal.SIGTERM)
+    stopped = time.monotonic()
+    runner.wait(timeout=60)
+    while any(map(_running, pids)) and time.monotonic() < stopped + 60:
+        time.sleep(0.1)
+    assert not any(map(_running, pids))
+    assert time.monotonic() - stopped < 10  # seconds, not the close's 30 s timeout
+
+
 def test_a_live_temp_dir_of_another_host_is_left_alone(tmp_path):
     path, out = _write(tmp_path), tmp_path / "out"
     config = load_config(path)
