@@ -41,7 +41,7 @@ from pipeline.scoring import Grids
 from pipeline.seeds import stream_rng
 from pipeline.statistics import REPLICATES, paired_difference
 from pipeline.viz import DatasetView
-from pipeline.workers import usable_cpus
+from pipeline.workers import unwind_on_sigterm, usable_cpus
 
 
 @dataclass
@@ -276,6 +276,7 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="also write the table here")
     parser.add_argument("-c", "--config", default="stages.yaml")
     args = parser.parse_args()
+    unwind_on_sigterm()  # a TERM unwinds, as in `wtl run`: the temporary stages file goes too
     spec = yaml.safe_load(Path(args.config).read_text())
     variants = [parse_variant(v) for v in args.variants]
     variants += sweep_variants(spec, args.sweep, args.components, args.lrs)
