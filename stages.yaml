@@ -451,7 +451,8 @@ presets:
   # and 16 keypoints (never the objects' true poses), 2 seeds, 2 trials per task
   vision_cpu:
     gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}
-    gripper_keypoint_encoder: {keypoints: 16, steps: 2000}
+    # the pose term, chosen on meta_val against the plain autoencoder (docs/vision.md)
+    gripper_keypoint_encoder: {keypoints: 16, steps: 2000, pose_weight: 1.0}
     gripper_bc: &keypoint_train
       seeds: [0, 1]
       deps: {demos: gripper_keypoint_demos}
