@@ -12,8 +12,11 @@ Parts (each prints its rows; run alone on an idle machine, the ratios need it):
             after another (-j 1) and side by side in processes of their own (-j 2); the
             weights compared byte for byte
   status    `wtl status` on an up-to-date --out: validating (cold cache) vs the cached config
+  startup   a new process's import of a training stage's module, compiling from source
+            (PYTHONDONTWRITEBYTECODE and no bytecode, as on a plain `uv sync` here) vs reading
+            the bytecode `uv sync --compile-bytecode` wrote
 
-Run: uv run python benchmarks/performance.py [--parts threads rollouts jobs seeds status]
+Run: uv run python benchmarks/performance.py [--parts startup threads rollouts jobs seeds status]
 """
 
 from __future__ import annotations
@@ -204,7 +207,29 @@ def part_status() -> None:
     print(f"  validating (no cache) {cold:5.2f} s   cached {warm:5.2f} s (best of 5)")
 
 
+def _import_s(module: str, env: dict[str, str]) -> float:
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-c", f"import {module}"], env=env, check=True, cwd=ROOT)
+    return time.perf_counter() - start
+
+
+def part_startup(module: str = "pipeline.stages.train_policy", repeats: int = 3) -> None:
+    """What a worker process pays before its first job: importing a training stage's module
+    (torch, LeRobot) from source, as where PYTHONDONTWRITEBYTECODE is set and nothing compiled
+    the environment's bytecode (a cache prefix with no files in it stands for that), against
+    reading the bytecode `uv sync --compile-bytecode` wrote."""
+    env = {**os.environ, "PYTHONDONTWRITEBYTECODE": "1"}
+    with tempfile.TemporaryDirectory() as empty:
+        uncached = {**env, "PYTHONPYCACHEPREFIX": empty}
+        source = min(_import_s(module, uncached) for _ in range(repeats))
+    cached = min(_import_s(module, env) for _ in range(repeats))
+    print(f"## startup: `import {module}` in a new process (best of {repeats})")
+    ratio = cached / source
+    print(f"  from source {source:5.2f} s   from bytecode {cached:5.2f} s   ratio {ratio:.2f}")
+
+
 PARTS = {
+    "startup": part_startup,
     "threads": part_threads,
     "rollouts": part_rollouts,
     "jobs": part_jobs,
