@@ -483,6 +483,36 @@ presets:
       batch_envs: 40
       curve_tasks: 8
       deps: {demos: gripper_keypoint_demos, mil_maml: null}
+  # vision_cpu with other seeds for every stream, as `reseed` for the default pipeline:
+  # another draw of the tasks (meta-test included), demos, encoder, training seeds, trials,
+  # meta-test layouts and bootstrap resamples
+  vision_cpu_reseed:
+    gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32, seed: 1}
+    gripper_keypoint_encoder: {keypoints: 16, steps: 2000, pose_weight: 1.0, seed: 1}
+    gripper_bc: &keypoint_reseed {<<: *keypoint_train, seeds: [2, 3]}
+    gripper_mil:
+      <<: *keypoint_reseed
+      steps: 8000
+      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
+    gripper_wtl_trial:
+      <<: *keypoint_reseed
+      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv, mdn_components: 20}
+    gripper_trials:
+      {trials_per_task: 2, batch_envs: 32, seed: 1, deps: {demos: gripper_keypoint_demos}}
+    gripper_wtl:
+      <<: *keypoint_reseed
+      deps: {demos: gripper_keypoint_demos}
+      policy_config:
+        <<: *keypoint_policy
+        demo_embedding: temporal_conv
+        trial_embedding: temporal_conv
+        use_trial_success: true
+    gripper_rollouts:
+      batch_envs: 40
+      curve_tasks: 8
+      seed: 1
+      deps: {demos: gripper_keypoint_demos, mil_maml: null}
+    gripper_eval: {seed: 1}
   # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
   vision_paper:
     gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}
