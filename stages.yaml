@@ -450,9 +450,9 @@ presets:
   # keypoint encoder, and the default preset's state-space policies on the 7 gripper values
   # and 16 keypoints (never the objects' true poses), 2 seeds, 2 trials per task
   vision_cpu:
-    gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}
+    gripper_demos: &vision_cpu_demos {images: true, extra_train_tasks: 0, batch_envs: 32}
     # the pose term, chosen on meta_val against the plain autoencoder (docs/vision.md)
-    gripper_keypoint_encoder: {keypoints: 16, steps: 2000, pose_weight: 1.0}
+    gripper_keypoint_encoder: &vision_cpu_encoder {keypoints: 16, steps: 2000, pose_weight: 1.0}
     gripper_bc: &keypoint_train
       seeds: [0, 1]
       deps: {demos: gripper_keypoint_demos}
@@ -461,17 +461,18 @@ presets:
         state_dims: &keypoint_dims [0, 1, 2, 3, 4, 5, 6, 25, 26, 27, 28, 29, 30, 31, 32, 33,
           34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54,
           55, 56]
-    gripper_mil:
+    gripper_mil: &keypoint_mil
       <<: *keypoint_train
       steps: 8000   # the state-space meta_val's 16,000 was not tried on keypoints
       policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
-    gripper_wtl_trial:
+    gripper_wtl_trial: &keypoint_wtl_trial
       <<: *keypoint_train
       policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv, mdn_components: 20}
     # 2 trials per meta-train task (the paper: 1): the state-space meta_val's 1 -> 2 gain,
     # checked on this preset's meta_val against 1 (docs/vision.md)
-    gripper_trials: {trials_per_task: 2, batch_envs: 32, deps: {demos: gripper_keypoint_demos}}
-    gripper_wtl:
+    gripper_trials: &keypoint_trials
+      {trials_per_task: 2, batch_envs: 32, deps: {demos: gripper_keypoint_demos}}
+    gripper_wtl: &keypoint_wtl
       <<: *keypoint_train
       deps: {demos: gripper_keypoint_demos}
       policy_config:
@@ -479,7 +480,7 @@ presets:
         demo_embedding: temporal_conv
         trial_embedding: temporal_conv
         use_trial_success: true
-    gripper_rollouts:
+    gripper_rollouts: &keypoint_rollouts
       batch_envs: 40
       curve_tasks: 8
       deps: {demos: gripper_keypoint_demos, mil_maml: null}
@@ -487,31 +488,14 @@ presets:
   # another draw of the tasks (meta-test included), demos, encoder, training seeds, trials,
   # meta-test layouts and bootstrap resamples
   vision_cpu_reseed:
-    gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32, seed: 1}
-    gripper_keypoint_encoder: {keypoints: 16, steps: 2000, pose_weight: 1.0, seed: 1}
-    gripper_bc: &keypoint_reseed {<<: *keypoint_train, seeds: [2, 3]}
-    gripper_mil:
-      <<: *keypoint_reseed
-      steps: 8000
-      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
-    gripper_wtl_trial:
-      <<: *keypoint_reseed
-      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv, mdn_components: 20}
-    gripper_trials:
-      {trials_per_task: 2, batch_envs: 32, seed: 1, deps: {demos: gripper_keypoint_demos}}
-    gripper_wtl:
-      <<: *keypoint_reseed
-      deps: {demos: gripper_keypoint_demos}
-      policy_config:
-        <<: *keypoint_policy
-        demo_embedding: temporal_conv
-        trial_embedding: temporal_conv
-        use_trial_success: true
-    gripper_rollouts:
-      batch_envs: 40
-      curve_tasks: 8
-      seed: 1
-      deps: {demos: gripper_keypoint_demos, mil_maml: null}
+    gripper_demos: {<<: *vision_cpu_demos, seed: 1}
+    gripper_keypoint_encoder: {<<: *vision_cpu_encoder, seed: 1}
+    gripper_bc: {<<: *keypoint_train, seeds: [2, 3]}
+    gripper_mil: {<<: *keypoint_mil, seeds: [2, 3]}
+    gripper_wtl_trial: {<<: *keypoint_wtl_trial, seeds: [2, 3]}
+    gripper_trials: {<<: *keypoint_trials, seed: 1}
+    gripper_wtl: {<<: *keypoint_wtl, seeds: [2, 3]}
+    gripper_rollouts: {<<: *keypoint_rollouts, seed: 1}
     gripper_eval: {seed: 1}
   # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
   vision_paper:
