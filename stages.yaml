@@ -1,9 +1,9 @@
 # The Watch-Try-Learn pipeline as data. `wtl stages` lists it, `wtl run` runs what is out of
 # date, `wtl status` says why. Params here are the default preset (the CPU main job on 2
-# cores; docs/benchmarks.md: the reacher ~30 min and the gripper at 3 seeds 45 min under
-# --executor ray on a 2-core AMD EPYC; at the 5 seeds it has now about 5/3 of that, not
-# yet timed alone); the presets below override them. A bare `wtl run` runs the default targets (and what they need); the
-# BC + SAC comparison, ~35 min more on 2 cores, runs with `wtl run gripper_bc_sac`.
+# cores; docs/benchmarks.md: on a 2-core AMD EPYC the reacher 22 min and the gripper at
+# its 5 seeds ~1 h 40 min under --executor ray); the presets below override them. A bare
+# `wtl run` runs the default targets (and what they need); the BC + SAC comparison, ~35
+# min more on 2 cores, runs with `wtl run gripper_bc_sac`.
 default_targets: [reacher_eval, gripper_eval]
 # expected_s: about how long a stage takes on 2 cores (docs/benchmarks.md), which orders the
 # first run in a fresh --out; a stage's own durations there replace it. In no version.

@@ -55,8 +55,17 @@ def loss_only(policy):
     return loss
 
 
-def step_fn(stage: str, state_dim: int, action_dim: int, mode: str):
-    params = load_config(ROOT / "stages.yaml").stages[stage].params
+def step_fn(
+    stage: str,
+    state_dim: int,
+    action_dim: int,
+    mode: str,
+    horizon: int = 50,
+    preset: str = "default",
+):
+    """One training step of ``stage`` as ``preset`` configures it, on synthetic episodes of
+    ``horizon`` steps, its forward run as ``mode`` says."""
+    params = load_config(ROOT / "stages.yaml", preset).stages[stage].params
     torch.manual_seed(0)
     policy = make_policy(
         method(params["policy"]).policy_type,
@@ -65,7 +74,7 @@ def step_fn(stage: str, state_dim: int, action_dim: int, mode: str):
         optimizer_lr=params["lr"],
         **params["policy_config"],
     )
-    demos, trials = synthetic_banks(500, 50, state_dim, action_dim)
+    demos, trials = synthetic_banks(500, horizon, state_dim, action_dim)
     target_steps = params["target_steps"] or None
     sampler = (
         RetrialSampler(demos, trials, policy.config, 0, target_steps=target_steps)
