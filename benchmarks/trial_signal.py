@@ -1,0 +1,134 @@
+"""Does pi_II read its trial's outcome? The same re-trials after the same trials, told the
+opposite.
+
+For every training seed of a gripper rollouts stage's inputs, Algorithm 2 again as the stage
+ran it (its demos, reset seeds and final checkpoints, so pi_I's trials and pi_II's re-trials
+are the stage's own episodes), then pi_II once more after the same trials with their outcome
+flipped: a successful trial shown as failed (success -1, reward 0 at every step), a failed
+one as successful (success +1, reward 1 at its last step, as the env gives it). The trial's
+states and actions stay as they were; a successful gripper trial also ends early, which
+pi_II could read. A pi_II that reads the signal repeats a successful trial and changes
+course after a failed one; told the opposite, it should do the opposite.
+
+    uv run python benchmarks/trial_signal.py OUT/gripper_rollouts/<version>
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from env.gripper.outcomes import OUTCOMES
+from pipeline.checkpoints import resolve_device, seed_paths
+from pipeline.meta_test import pad_episodes, protocol_seeds, run_meta_test
+from pipeline.methods import method
+from pipeline.stages.meta_test_rollouts import (
+    RolloutsParams,
+    _setting,
+    _uses_images,
+    common_seeds,
+)
+from pipeline.suites.gripper import episode_outcome
+from policies.contextual.episodes import PaddedEpisodes
+from policies.factory import load_policy
+
+METHODS = ["wtl_trial", "wtl"]
+
+
+def flipped(trials: PaddedEpisodes) -> PaddedEpisodes:
+    """The same trials with the opposite outcome signal (success and rewards)."""
+    rewards = np.zeros_like(trials.rewards)
+    failed = ~np.asarray(trials.success, dtype=bool)
+    rewards[np.flatnonzero(failed), np.asarray(trials.lengths)[failed] - 1] = 1.0
+    return PaddedEpisodes(
+        trials.states, trials.actions, rewards, trials.lengths, failed, trials.images
+    )
+
+
+def inputs_of(rollouts: Path) -> tuple[dict[str, Path], RolloutsParams]:
+    lineage = json.loads((rollouts / "meta" / "wtl_lineage.json").read_text())
+    out = rollouts.parents[1]
+    inputs = {role: out / ref["stage"] / ref["version"] for role, ref in lineage["inputs"].items()}
+    missing = [role for role in ["demos", *METHODS] if role not in inputs]
+    if missing:
+        raise SystemExit(f"{rollouts}: the rollouts stage has no {', '.join(missing)} input")
+    return inputs, RolloutsParams(**lineage["params"])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("rollouts", type=Path, help="a gripper rollouts stage's output dir")
+    args = parser.parse_args()
+    inputs, params = inputs_of(args.rollouts)
+    setting = _setting(params, inputs, _uses_images(inputs, METHODS))
+    if setting.suite.name != "gripper":
+        raise SystemExit(
+            f"{args.rollouts}: a {setting.suite.name} dataset; this reads gripper outcomes"
+        )
+    tasks = [setting.suite.task_from_facts(f) for f in setting.demos.facts]
+    device = resolve_device(params.device)
+
+    def outcomes(episodes) -> list[str]:
+        return [
+            episode_outcome(task, e.infos["episode_facts"][-1])
+            for task, e in zip(tasks, episodes, strict=True)
+        ]
+
+    pairs = Counter()  # (trial outcome, re-trial as run, re-trial told the opposite)
+    try:
+        for seed in common_seeds(inputs, METHODS):
+            policies = {
+                name: load_policy(seed_paths(inputs[name])[seed], method(name).policy_type, device)
+                for name in METHODS
+            }
+            seeds = protocol_seeds(params.seed, setting.demos.task_ids, seed)
+            run = run_meta_test(
+                setting.suite, setting.envs, setting.demos, policies, seeds, include_expert=False
+            )
+            trials = pad_episodes(run.episodes["wtl_trial"], setting.suite.policy_view)
+            told = run_meta_test(
+                setting.suite,
+                setting.envs,
+                setting.demos,
+                {"wtl": policies["wtl"]},
+                seeds,
+                include_expert=False,
+                trials=flipped(trials),
+            )
+            pairs.update(
+                zip(
+                    outcomes(run.episodes["wtl_trial"]),
+                    outcomes(run.episodes["wtl"]),
+                    outcomes(told.episodes["wtl"]),
+                    strict=True,
+                )
+            )
+    finally:
+        setting.envs.close()
+
+    total = sum(pairs.values())
+    print(f"{args.rollouts}: {total} trial / re-trial pairs")
+    print("  re-trial outcomes (missed / wrong / success) by the trial's outcome:")
+    print(f"  {'trial':<16} {'n':>4}   {'as run':>15}   {'told the opposite':>17}   changed")
+    for trial in OUTCOMES:
+        rows = {k: v for k, v in pairs.items() if k[0] == trial}
+        n = sum(rows.values())
+        as_run = [sum(v for k, v in rows.items() if k[1] == o) for o in OUTCOMES]
+        told = [sum(v for k, v in rows.items() if k[2] == o) for o in OUTCOMES]
+        changed = sum(v for k, v in rows.items() if k[1] != k[2])
+        print(
+            f"  {trial:<16} {n:>4}   {' / '.join(map(str, as_run)):>15}   "
+            f"{' / '.join(map(str, told)):>17}   {changed}"
+        )
+    success = OUTCOMES.index("success")
+    run_rate = sum(v for k, v in pairs.items() if k[1] == OUTCOMES[success]) / total
+    told_rate = sum(v for k, v in pairs.items() if k[2] == OUTCOMES[success]) / total
+    print(f"  re-trial success: {run_rate:.3f} as run, {told_rate:.3f} told the opposite")
+
+
+if __name__ == "__main__":
+    main()
