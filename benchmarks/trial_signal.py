@@ -2,13 +2,14 @@
 opposite.
 
 For every training seed of a gripper rollouts stage's inputs, Algorithm 2 again as the stage
-ran it (its demos, reset seeds and final checkpoints, so pi_I's trials and pi_II's re-trials
-are the stage's own episodes), then pi_II once more after the same trials with their outcome
-flipped: a successful trial shown as failed (success -1, reward 0 at every step), a failed
-one as successful (success +1, reward 1 at its last step, as the env gives it). The trial's
-states and actions stay as they were; a successful gripper trial also ends early, which
-pi_II could read. A pi_II that reads the signal repeats a successful trial and changes
-course after a failed one; told the opposite, it should do the opposite.
+ran it (its demos, reset seeds, final checkpoints and thread count, so pi_I's trials and
+pi_II's re-trials are the stage's own episodes), then pi_II once more after the same trials
+with their outcome flipped: a successful trial shown as failed (success -1, reward 0 at
+every step), a failed one as successful (success +1, reward 1 at its last step, as the env
+gives it). The trial's states and actions stay as they were; a successful gripper trial
+also ends early, which pi_II could read. A pi_II that reads the signal repeats a
+successful trial and changes course after a failed one; told the opposite, it should do
+the opposite.
 
     uv run python benchmarks/trial_signal.py OUT/gripper_rollouts/<version>
 """
@@ -21,6 +22,7 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from env.gripper.outcomes import OUTCOMES
 from pipeline.checkpoints import resolve_device, seed_paths
@@ -62,7 +64,13 @@ def inputs_of(rollouts: Path) -> tuple[dict[str, Path], RolloutsParams]:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("rollouts", type=Path, help="a gripper rollouts stage's output dir")
+    parser.add_argument(
+        "--threads", type=int, default=1, help="torch threads: the stage's (`wtl run --threads`)"
+    )
     args = parser.parse_args()
+    # the keypoint envs' encoder sums in the thread count's order, and a closed-loop episode
+    # follows every last bit: at another count the episodes are not the stage's
+    torch.set_num_threads(args.threads)
     inputs, params = inputs_of(args.rollouts)
     setting = _setting(params, inputs, _uses_images(inputs, METHODS))
     if setting.suite.name != "gripper":
