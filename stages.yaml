@@ -450,7 +450,7 @@ presets:
   # keypoint encoder, and the default preset's state-space policies on the 7 gripper values
   # and 16 keypoints (never the objects' true poses), 2 seeds, 2 trials per task
   vision_cpu:
-    gripper_demos: &vision_cpu_demos {images: true, extra_train_tasks: 0, batch_envs: 32}
+    gripper_demos: &camera_demos {images: true, extra_train_tasks: 0, batch_envs: 32}
     # the pose term, chosen on meta_val against the plain autoencoder (docs/vision.md)
     gripper_keypoint_encoder: &vision_cpu_encoder {keypoints: 16, steps: 2000, pose_weight: 1.0}
     gripper_bc: &keypoint_train
@@ -488,7 +488,7 @@ presets:
   # another draw of the tasks (meta-test included), demos, encoder, training seeds, trials,
   # meta-test layouts and bootstrap resamples
   vision_cpu_reseed:
-    gripper_demos: {<<: *vision_cpu_demos, seed: 1}
+    gripper_demos: {<<: *camera_demos, seed: 1}
     gripper_keypoint_encoder: {<<: *vision_cpu_encoder, seed: 1}
     gripper_bc: {<<: *keypoint_train, seeds: [2, 3]}
     gripper_mil: {<<: *keypoint_mil, seeds: [2, 3]}
@@ -499,7 +499,7 @@ presets:
     gripper_eval: {seed: 1}
   # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
   vision_paper:
-    gripper_demos: {images: true, extra_train_tasks: 0, batch_envs: 32}
+    gripper_demos: *camera_demos
     gripper_bc: &vision_paper_train
       steps: 60000
       batch_tasks: 8
