@@ -132,9 +132,8 @@ def main() -> None:
             f"  {trial:<16} {n:>4}   {' / '.join(map(str, as_run)):>15}   "
             f"{' / '.join(map(str, told)):>17}   {changed}"
         )
-    success = OUTCOMES.index("success")
-    run_rate = sum(v for k, v in pairs.items() if k[1] == OUTCOMES[success]) / total
-    told_rate = sum(v for k, v in pairs.items() if k[2] == OUTCOMES[success]) / total
+    run_rate = sum(v for k, v in pairs.items() if k[1] == "success") / total
+    told_rate = sum(v for k, v in pairs.items() if k[2] == "success") / total
     print(f"  re-trial success: {run_rate:.3f} as run, {told_rate:.3f} told the opposite")
 
 
