@@ -194,3 +194,28 @@ def test_retrial_failures_counts_each_step_of_the_task_from_the_rollouts(smoke_p
         if family == "pick_place":  # a place counts only after the lift, a success is a place
             assert c["lifted"] >= c["placed"] >= c["success"], name
         assert c["success"] <= c["episodes"] and ("placed" in c) == (family == "pick_place")
+
+
+def test_trial_choices_counts_the_trials_of_both_datasets(smoke_pipeline, capsys):
+    import sys
+
+    from conftest import ROOT
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from trial_choices import choices
+
+    from pipeline.viz import DatasetView
+
+    _, out, paths = smoke_pipeline
+    assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
+    matrix = json.loads(capsys.readouterr().out)["outcome_matrices"]["gripper_state"]
+    rollouts = choices(DatasetView.open(paths["gripper_rollouts"]))
+    # the held-out trials are the outcome matrix's rows: per family and in all
+    for family, counts in [*matrix["per_family"].items(), ("all", matrix["counts"])]:
+        got = rollouts[("meta_test", family)]
+        assert [got[label] for label in OUTCOMES] == [sum(row) for row in counts], family
+    # the trials dataset: every episode, by its own outcome column
+    trials = load_episode_bank(paths["gripper_trials"], ("outcome",))
+    got = choices(DatasetView.open(paths["gripper_trials"]))[("meta_train", "all")]
+    expected = np.bincount(trials.columns["outcome"], minlength=len(OUTCOMES))
+    assert [got[label] for label in OUTCOMES] == expected.tolist()
