@@ -11,7 +11,7 @@ meta-trained on those trials, has little reason to read its trial's outcome.
 
 Per family: the trials' outcomes (missed object / wrong object / success) and the share on
 the right object (missed or success). The trials dataset holds pi_I's meta-train trials; a
-rollouts dataset's trials (its `wtl_trial` episodes of the final checkpoints) are on the
+rollouts dataset's trials (those of WTL's final-checkpoint pairs, `trial_pairs`) are on the
 held-out tasks of its split.
 
     uv run python benchmarks/trial_choices.py OUT/gripper_trials/<v> [OUT/gripper_rollouts/<v>]
@@ -23,29 +23,23 @@ import argparse
 from collections import Counter
 from pathlib import Path
 
-import numpy as np
-
 from env.gripper.outcomes import OUTCOMES
-from pipeline.viz import DatasetView
+from pipeline.viz import DatasetView, is_evaluation, trial_pairs
 
 
-def trial_episodes(view: DatasetView) -> np.ndarray:
-    """The trials of a dataset: all of a trials dataset's episodes, a rollouts dataset's
-    final-checkpoint `wtl_trial` episodes."""
-    if not view.has("method"):
-        return np.arange(view.num_episodes)
-    methods = view.header["methods"]
-    method = np.asarray(view.bank.columns["method"]).astype(int)
-    final = np.asarray(view.bank.columns["snapshot_step"]) == -1
-    return np.flatnonzero(final & (np.asarray(methods)[method] == "wtl_trial"))
+def trial_episodes(view: DatasetView) -> list[int]:
+    """The trials of a dataset: all of a trials dataset's episodes; of a rollouts dataset,
+    the trials of WTL's final-checkpoint pairs (the outcome matrix's rows)."""
+    if is_evaluation(view):
+        return [trial for trial, _ in trial_pairs(view)]
+    return list(range(view.num_episodes))
 
 
 def choices(view: DatasetView) -> dict[tuple[str, str], Counter]:
     """(split, family) -> outcome counts of the dataset's trials; family "all" sums them."""
     rows: dict[tuple[str, str], Counter] = {}
     for e in trial_episodes(view):
-        task = view.task(int(e))
-        label = view.label(int(e))
+        task, label = view.task(e), view.label(e)
         for family in (task.facts["family"], "all"):
             rows.setdefault((task.split, family), Counter())[label] += 1
     return rows
