@@ -148,6 +148,26 @@ def test_images_preset_writes_scene_video(camera_demos):
     _vision_policy_trains_and_acts_on(root, dataset)
 
 
+@pytest.mark.xdist_group("camera")
+def test_camera_frames_decode_the_same_a_few_episodes_at_a_time(camera_demos):
+    """The bank's frames are decoded in groups of whole episodes (bounded memory): any group
+    size gives the frames of one call over the whole video."""
+    from env.gripper.camera import policy_view
+    from pipeline.episode_images import decode_groups, load_episode_images, video_keys
+    from pipeline.lerobot_io import episode_bounds, read_columns
+
+    assert decode_groups([0, 1, 2, 3], np.array([3, 4, 2, 5]), 6) == [[0], [1, 2], [3]]
+    assert decode_groups([2, 0], np.array([9, 1, 9]), 4) == [[2], [0]]  # too long: alone
+    root = camera_demos[2]
+    _, lengths = episode_bounds(read_columns(root, ["episode_index"])["episode_index"])
+    key, horizon = video_keys(root)[0], int(lengths.max())
+    whole = load_episode_images(root, key, lengths, horizon, policy_view, int(lengths.sum()))
+    assert whole[0, 0].any() and not whole[0, lengths[0] :].any()
+    for limit in (1, horizon + 1):  # one episode a call; two or so
+        grouped = load_episode_images(root, key, lengths, horizon, policy_view, limit)
+        np.testing.assert_array_equal(grouped, whole)
+
+
 def _vision_policy_trains_and_acts_on(root, dataset):
     """The vision path end to end on real frames: the bank's policy views are the decoded
     video's frames, cropped and resized; a vision MIL takes a training step on them and acts
