@@ -450,7 +450,10 @@ presets:
   # keypoint encoder, and the default preset's state-space policies on the 7 gripper values
   # and 16 keypoints (never the objects' true poses), 2 seeds, 2 trials per task
   vision_cpu:
-    gripper_demos: &camera_demos {images: true, extra_train_tasks: 0, batch_envs: 32}
+    # the default preset's 3 extra meta-train tasks per (object set, family, type): without
+    # them pi_I memorises each set's type and pi_II ignores its trial; chosen on meta_val
+    # against none (docs/vision.md)
+    gripper_demos: &camera_demos {images: true, extra_train_tasks: 3, batch_envs: 32}
     # the pose term, chosen on meta_val against the plain autoencoder (docs/vision.md)
     gripper_keypoint_encoder: &vision_cpu_encoder {keypoints: 16, steps: 2000, pose_weight: 1.0}
     gripper_bc: &keypoint_train
@@ -499,7 +502,7 @@ presets:
     gripper_eval: {seed: 1}
   # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
   vision_paper:
-    gripper_demos: *camera_demos
+    gripper_demos: {<<: *camera_demos, extra_train_tasks: 0}
     gripper_bc: &vision_paper_train
       steps: 60000
       batch_tasks: 8

@@ -80,3 +80,14 @@ def test_vision_cpu_policies_read_the_gripper_state_and_every_keypoint():
     for name in ("gripper_trials", "gripper_rollouts"):
         assert config.stages[name].deps["demos"] == "gripper_keypoint_demos", name
     assert "mil_maml" not in config.stages["gripper_rollouts"].deps
+
+
+def test_cpu_vision_meta_trains_on_the_default_extra_tasks_and_vision_paper_on_none():
+    # chosen on meta_val (docs/vision.md); vision_paper shares the camera anchor but keeps
+    # its meaning
+    default = load_config(ROOT / "stages.yaml").stages["gripper_demos"].params
+    for preset in ("vision_cpu", "vision_cpu_reseed"):
+        demos = load_config(ROOT / "stages.yaml", preset).stages["gripper_demos"].params
+        assert demos["extra_train_tasks"] == default["extra_train_tasks"] == 3, preset
+    paper = load_config(ROOT / "stages.yaml", "vision_paper").stages["gripper_demos"].params
+    assert paper["extra_train_tasks"] == 0 and paper["images"]
