@@ -318,20 +318,44 @@ def scheduling_kept() -> Iterator[None]:
             os.sched_setscheduler(0, policy, param)
 
 
+# Frames LeRobot's streaming video encoder may hold per camera. Its queue drops a frame (with a
+# log warning only) when full, and we hand over a whole episode at once, so a longer episode
+# is refused instead (~200 MB a camera at 300x220).
+STREAMING_QUEUE_FRAMES = 1024
+
+
 class StockDatasetWriter:
-    """LeRobot's own writer, frame by frame (used for image datasets and as a reference)."""
+    """LeRobot's own writer, frame by frame (used for image datasets and as a reference).
+
+    Videos use LeRobot's streaming encoder (``streaming_encoding``): frames go to the AV1
+    encoder as they are added, not through a PNG file each and a second pass at
+    ``save_episode`` (2.5x the frames/s, the same video bytes; docs/vision.md). It computes
+    the camera's stats over every pixel rather than from sampled frames."""
 
     def __init__(
         self, root: Path, repo_id: str, fps: int, features: dict, videos: bool = False, **kwargs
     ):
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
+        if videos:
+            kwargs = {
+                "streaming_encoding": True,
+                "encoder_queue_maxsize": STREAMING_QUEUE_FRAMES,
+                **kwargs,
+            }
+        self.max_frames = kwargs.get("encoder_queue_maxsize") if videos else None
         self.dataset = LeRobotDataset.create(
             repo_id, fps=fps, features=features, root=_fresh_root(root), use_videos=videos, **kwargs
         )
 
     def add_episode(self, frames: dict[str, np.ndarray], task: str) -> None:
         length = len(next(iter(frames.values())))
+        if self.max_frames is not None and length > self.max_frames:
+            raise ValueError(
+                f"{self.dataset.root}: an episode of {length} frames is longer than the video "
+                f"encoder's queue ({self.max_frames} frames, STREAMING_QUEUE_FRAMES): its "
+                "frames would be dropped"
+            )
         shapes = {k: tuple(self.dataset.features[k]["shape"]) for k in frames}
         for t in range(length):
             frame = {}
@@ -339,8 +363,9 @@ class StockDatasetWriter:
                 value = np.asarray(values[t])
                 frame[key] = value.reshape(1) if shapes[key] == (1,) and value.ndim == 0 else value
             frame["task"] = task
-            self.dataset.add_frame(frame)
-        with scheduling_kept():  # the episode's videos are encoded here
+            with scheduling_kept():  # the first frame starts the episode's encoder
+                self.dataset.add_frame(frame)
+        with scheduling_kept():  # the episode's videos are finished here
             self.dataset.save_episode()
 
     @property

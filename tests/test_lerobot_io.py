@@ -213,3 +213,59 @@ def test_merged_pieces_are_the_dataset_one_writer_makes(tmp_path):
         )
     table = pq.read_table(next((tmp_path / "merged" / "data").rglob("*.parquet")))
     assert pa.types.is_fixed_size_list(table.schema.field("observation.state").type)
+
+
+def _camera_episodes(n: int, size: int = 32) -> tuple[dict, list]:
+    features = {
+        **FEATURES,
+        "observation.images.cam": {
+            "dtype": "video",
+            "shape": (size, size, 3),
+            "names": ["height", "width", "channels"],
+        },
+    }
+    rng = np.random.default_rng(2)
+    episodes = [
+        (
+            {
+                **frames,
+                "observation.images.cam": rng.integers(
+                    0, 256, (len(frames["action"]), size, size, 3), dtype=np.uint8
+                ),
+            },
+            task,
+        )
+        for frames, task in _episodes(n=n)
+    ]
+    return features, episodes
+
+
+def test_streamed_video_is_the_video_of_the_png_path(tmp_path):
+    """Frames go to the encoder as they come (no PNG per frame): the same video bytes, so
+    the same decoded frames, as LeRobot's default two-pass path."""
+    features, episodes = _camera_episodes(3)
+    roots = {}
+    for name, extra in (("streamed", {}), ("png", {"streaming_encoding": False})):
+        writer = StockDatasetWriter(tmp_path / name, "test/ds", 20, features, True, **extra)
+        # LeRobot keeps no public flag for the mode; its writer holds the streaming encoder
+        assert (writer.dataset.writer._streaming_encoder is not None) == (name == "streamed")
+        for frames, task in episodes:
+            writer.add_episode(frames, task)
+        writer.finalize()
+        roots[name] = tmp_path / name
+    videos = {name: sorted((root / "videos").rglob("*.mp4")) for name, root in roots.items()}
+    assert len(videos["streamed"]) == len(videos["png"]) == 1
+    assert videos["streamed"][0].read_bytes() == videos["png"][0].read_bytes()
+    streamed = load_dataset(roots["streamed"], "test/ds")
+    assert len(streamed) == sum(len(frames["action"]) for frames, _ in episodes)
+
+
+def test_an_episode_longer_than_the_encoder_queue_is_refused(tmp_path):
+    features, episodes = _camera_episodes(1)
+    frames, task = episodes[0]
+    short = len(frames["action"]) - 1
+    writer = StockDatasetWriter(
+        tmp_path / "ds", "test/ds", 20, features, True, encoder_queue_maxsize=short
+    )
+    with pytest.raises(ValueError, match=f"{len(frames['action'])} frames .* \\({short} frames"):
+        writer.add_episode(frames, task)
