@@ -159,31 +159,37 @@ def test_bad_episode_is_rejected_with_the_key(tmp_path):
         writer.add_episode(missing, task)
 
 
-def test_merged_pieces_are_the_dataset_one_writer_makes(tmp_path):
-    """Camera demos recorded in pieces: LeRobot's aggregation joins the pieces, and the
-    result is, item by item and stat by stat, the dataset one writer makes of all the
-    episodes (the renumbered bookkeeping columns' stats included: lerobot#3508)."""
+def _camera_episodes(n: int, size: int = 32, seed: int = 2) -> tuple[dict, list]:
+    """Features with a video camera, and ``n`` episodes of noise frames for it."""
     features = {
         **FEATURES,
         "observation.images.cam": {
             "dtype": "video",
-            "shape": (64, 64, 3),
+            "shape": (size, size, 3),
             "names": ["height", "width", "channels"],
         },
     }
-    rng = np.random.default_rng(1)
+    rng = np.random.default_rng(seed)
     episodes = [
         (
             {
                 **frames,
                 "observation.images.cam": rng.integers(
-                    0, 256, (len(frames["action"]), 64, 64, 3), dtype=np.uint8
+                    0, 256, (len(frames["action"]), size, size, 3), dtype=np.uint8
                 ),
             },
             task,
         )
-        for frames, task in _episodes(n=4)
+        for frames, task in _episodes(n=n)
     ]
+    return features, episodes
+
+
+def test_merged_pieces_are_the_dataset_one_writer_makes(tmp_path):
+    """Camera demos recorded in pieces: LeRobot's aggregation joins the pieces, and the
+    result is, item by item and stat by stat, the dataset one writer makes of all the
+    episodes (the renumbered bookkeeping columns' stats included: lerobot#3508)."""
+    features, episodes = _camera_episodes(4, size=64, seed=1)
 
     def write(root, part):
         writer = StockDatasetWriter(root, "test/ds", 20, features, videos=True)
@@ -213,31 +219,6 @@ def test_merged_pieces_are_the_dataset_one_writer_makes(tmp_path):
         )
     table = pq.read_table(next((tmp_path / "merged" / "data").rglob("*.parquet")))
     assert pa.types.is_fixed_size_list(table.schema.field("observation.state").type)
-
-
-def _camera_episodes(n: int, size: int = 32) -> tuple[dict, list]:
-    features = {
-        **FEATURES,
-        "observation.images.cam": {
-            "dtype": "video",
-            "shape": (size, size, 3),
-            "names": ["height", "width", "channels"],
-        },
-    }
-    rng = np.random.default_rng(2)
-    episodes = [
-        (
-            {
-                **frames,
-                "observation.images.cam": rng.integers(
-                    0, 256, (len(frames["action"]), size, size, 3), dtype=np.uint8
-                ),
-            },
-            task,
-        )
-        for frames, task in _episodes(n=n)
-    ]
-    return features, episodes
 
 
 def test_streamed_video_is_the_video_of_the_png_path(tmp_path):
