@@ -99,10 +99,12 @@ class StageStatus:
     state: str  # "up to date" | "stale" | "missing"
     reasons: tuple[str, ...] = ()
     path: Path | None = None
+    duration_s: float | None = None  # how long the up-to-date output took to make
 
     def line(self) -> str:
         why = f" ({'; '.join(self.reasons)})" if self.reasons else ""
-        return f"{self.stage:<24} {self.version}  {self.state}{why}"
+        took = f"  made in {self.duration_s:.1f}s" if self.duration_s is not None else ""
+        return f"{self.stage:<24} {self.version}  {self.state}{why}{took}"
 
 
 def _in_ray_task() -> bool:
@@ -143,7 +145,10 @@ def status(config: PipelineConfig, out: Path) -> list[StageStatus]:
         facts = versions[name]
         path = version_dir(out, name, facts["version"])
         if is_complete(path):
-            result.append(StageStatus(name, facts["version"], "up to date", path=path))
+            took = read_lineage(path).get("duration_s")
+            result.append(
+                StageStatus(name, facts["version"], "up to date", path=path, duration_s=took)
+            )
             continue
         existing = complete_versions(out, name)
         if not existing:

@@ -340,6 +340,10 @@ def test_cli_status_and_stages_and_gc(tmp_path, capsys):
     assert main(["status", "-c", str(path), "--out", str(out)]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert "up to date" in lines[0] and "missing" in lines[1]
+    # an up-to-date output says how long it took to make (its run file's figure)
+    made = stage_versions(load_config(path))["source"]["version"]
+    took = read_lineage(out / "source" / made)["duration_s"]
+    assert lines[0].endswith(f"made in {took:.1f}s") and "made in" not in lines[1]
     assert main(["stages", "-c", str(path)]) == 0
     assert "deps: source=source" in capsys.readouterr().out
     # a version no preset points at any more is garbage; current ones are kept
