@@ -1,10 +1,11 @@
 """How fast a camera dataset's frames come back (issue 20: the keypoint encoder and the
 keypoint demos stage each decode the demos' whole video before they start).
 
-Times LeRobot's pyav decoder on a dataset's first ``--frames`` video frames, then the suite's
-policy view (crop + resize to the policies' 100x100) on them, then ``load_episode_images``
-(the stages' loader: decoder calls of whole episodes, ``FRAMES_PER_DECODE`` frames at most)
-on the whole dataset unless ``--no-all``. Run alone, on a camera demos dataset:
+Times LeRobot's pyav decoder (and its torchcodec one, pixels compared) on a dataset's
+first ``--frames`` video frames, then the suite's policy view (crop + resize to the
+policies' 100x100) on them, then ``load_episode_images`` (the stages' loader: decoder calls
+of whole episodes, ``FRAMES_PER_DECODE`` frames at most) on the whole dataset unless
+``--no-all``. Run alone, on a camera demos dataset:
 ``uv run python benchmarks/bench_decode.py OUT/gripper_demos/<version>``
 """
 
@@ -15,6 +16,7 @@ import json
 import time
 from pathlib import Path
 
+import torch
 from lerobot.datasets.video_utils import decode_video_frames
 
 from pipeline.episode_images import load_episode_images, video_keys
@@ -42,8 +44,15 @@ def main() -> None:
     decoded = time.perf_counter()
     view(frames)
     viewed = time.perf_counter()
-    print(f"decode: {args.frames / (decoded - started):.1f} frames/s ({path.name})")
+    rate = args.frames / (decoded - started)
+    print(f"decode (pyav, the stages'): {rate:.1f} frames/s ({path.name})")
     print(f"policy view: {args.frames / (viewed - decoded):.1f} frames/s")
+    # LeRobot's other backend, on the same frames: is it faster, and are its pixels the same?
+    started = time.perf_counter()
+    other = decode_video_frames(path, stamps, 0.5 / fps, backend="torchcodec", return_uint8=True)
+    seconds = time.perf_counter() - started
+    same = torch.equal(frames, other)
+    print(f"decode (torchcodec): {args.frames / seconds:.1f} frames/s, same pixels: {same}")
     if not args.no_all:
         episodes = read_columns(root, ["episode_index"])["episode_index"]
         _, lengths = episode_bounds(episodes)
