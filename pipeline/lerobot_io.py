@@ -329,7 +329,7 @@ class StockDatasetWriter:
 
     Videos use LeRobot's streaming encoder (``streaming_encoding``): frames go to the AV1
     encoder as they are added, not through a PNG file each and a second pass at
-    ``save_episode`` (2.5x the frames/s, the same video bytes; docs/vision.md). It computes
+    ``save_episode`` (2.6x the frames/s, the same video bytes; docs/vision.md). It computes
     the camera's stats over every pixel rather than from sampled frames."""
 
     def __init__(
@@ -363,7 +363,10 @@ class StockDatasetWriter:
                 value = np.asarray(values[t])
                 frame[key] = value.reshape(1) if shapes[key] == (1,) and value.ndim == 0 else value
             frame["task"] = task
-            with scheduling_kept():  # the first frame starts the episode's encoder
+            if t == 0:  # the first frame starts the episode's encoder (LeRobot's add_frame)
+                with scheduling_kept():
+                    self.dataset.add_frame(frame)
+            else:
                 self.dataset.add_frame(frame)
         with scheduling_kept():  # the episode's videos are finished here
             self.dataset.save_episode()
