@@ -219,3 +219,33 @@ def test_trial_choices_counts_the_trials_of_both_datasets(smoke_pipeline, capsys
     got = choices(DatasetView.open(paths["gripper_trials"]))[("meta_train", "all")]
     expected = np.bincount(trials.columns["outcome"], minlength=len(OUTCOMES))
     assert [got[label] for label in OUTCOMES] == expected.tolist()
+
+
+def test_meta_test_subsampling_reruns_the_stages_episodes_and_spreads_short_ones(smoke_pipeline):
+    import sys
+
+    from conftest import ROOT
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from meta_test_subsampling import ORIGINAL, spread_everywhere, successes
+
+    from pipeline.scoring import Grids
+    from pipeline.viz import DatasetView
+
+    _, _, paths = smoke_pipeline
+    view = DatasetView.open(paths["gripper_rollouts"])
+    grids = Grids(view.bank, view.suite)
+    rerun = successes(paths["gripper_rollouts"], {"original": ORIGINAL})["original"]
+    assert set(rerun) == {"mil", "wtl_trial", "wtl"}
+    for m, got in rerun.items():  # the stage's own episodes, task by task and seed by seed
+        np.testing.assert_array_equal(got, grids.grid(m)[0])
+    steps = spread_everywhere(np.array([5, 60]), 40)
+    # a short episode: first and last kept, every step shown evenly (the ends half as often,
+    # as training's draw shows them once each against ~U / T for an interior step), in order
+    assert steps[0, 0] == 0 and steps[0, -1] == 4
+    assert np.bincount(steps[0]).tolist() == [5, 10, 10, 10, 5]
+    assert np.all(np.diff(steps[0]) >= 0)
+    np.testing.assert_array_equal(steps[1], ORIGINAL(np.array([5, 60]), 40)[1])  # long: as before
+    # training's random draw is left alone
+    rng_a, rng_b = np.random.default_rng(0), np.random.default_rng(0)
+    np.testing.assert_array_equal(spread_everywhere([30], 40, rng_a), ORIGINAL([30], 40, rng_b))

@@ -1,0 +1,112 @@
+"""Does the test-time subsampling of a short episode matter? Algorithm 2 again with another
+deterministic choice of the context steps, the same checkpoints.
+
+Training draws Algorithm 3's steps at random: the first and the last, the other U - 2
+uniformly from the interior, so in expectation every step of a short episode is shown
+equally often. At test time the policies use the original code's deterministic choice,
+``sort(arange(U) mod T)`` for T <= U (``policies/blocks/subsample.py``): for a 27-step
+episode the first 13 steps appear twice and the rest once, as if the first half had been
+slowed down. Successful gripper trials (and demos) end early, so they are the ones shown
+this way. This re-runs a rollouts stage's Algorithm 2 per training seed as the stage did
+(its demos, reset seeds, final checkpoints; the matrix and rates equal the stage's), then
+once more with ``spread`` steps for every length, ``rint(linspace(0, T - 1, U))`` (what
+the code already uses for T > U), and prints both, with the paired difference per method
+on the same tasks and seeds. Only acting changes: nothing is retrained.
+
+    uv run python benchmarks/meta_test_subsampling.py OUT/gripper_rollouts__base/<version>
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+
+import policies.contextual.context as context
+from benchmarks.trial_signal import inputs_of
+from pipeline.checkpoints import resolve_device, seed_paths
+from pipeline.meta_test import protocol_seeds, run_meta_test
+from pipeline.methods import method
+from pipeline.seeds import stream_rng
+from pipeline.stages.meta_test_rollouts import _setting, _uses_images, common_seeds
+from pipeline.statistics import REPLICATES, paired_difference
+from policies.factory import load_policy
+
+METHODS = ["mil", "wtl_trial", "wtl"]
+ORIGINAL = context.subsample_batch
+
+
+def spread_everywhere(lengths: np.ndarray, size: int, rng=None) -> np.ndarray:
+    """Training's draw where ``rng`` is given; at test time U evenly spaced steps from the
+    first to the last for every length (each step of a short episode ~U / T times)."""
+    if rng is not None:
+        return ORIGINAL(lengths, size, rng)
+    lengths = np.asarray(lengths)
+    return np.rint(np.linspace(0.0, 1.0, size)[None, :] * (lengths[:, None] - 1)).astype(np.int64)
+
+
+def successes(
+    rollouts: Path, subsamplers: dict[str, object], threads: int = 1
+) -> dict[str, dict[str, np.ndarray]]:
+    """{subsampler name: {method: success (tasks, seeds)}}: the rollouts stage's Algorithm 2
+    per training seed with each test-time subsampler in turn."""
+    torch.set_num_threads(threads)  # the episodes follow the thread count's sums
+    inputs, params = inputs_of(rollouts)
+    methods = [m for m in METHODS if m in inputs]
+    setting = _setting(params, inputs, _uses_images(inputs, methods))
+    device = resolve_device(params.device)
+    out: dict[str, dict[str, list]] = {name: {} for name in subsamplers}
+    try:
+        for seed in common_seeds(inputs, methods):
+            policies = {
+                m: load_policy(seed_paths(inputs[m])[seed], method(m).policy_type, device)
+                for m in methods
+            }
+            seeds = protocol_seeds(params.seed, setting.demos.task_ids, seed)
+            for name, subsample in subsamplers.items():
+                context.subsample_batch = subsample
+                run = run_meta_test(
+                    setting.suite, setting.envs, setting.demos, policies, seeds, False
+                )
+                for m in methods:
+                    out[name].setdefault(m, []).append(run.successes(m).astype(float))
+    finally:
+        context.subsample_batch = ORIGINAL
+        setting.envs.close()
+    return {name: {m: np.stack(v, axis=1) for m, v in rows.items()} for name, rows in out.items()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("rollouts", type=Path, help="a gripper rollouts stage's output dir")
+    parser.add_argument("--threads", type=int, default=1, help="the stage's torch threads")
+    parser.add_argument("--json", type=Path, help="also write the figures here")
+    args = parser.parse_args()
+    grids = successes(
+        args.rollouts, {"original": ORIGINAL, "spread": spread_everywhere}, args.threads
+    )
+    rng = stream_rng("bootstrap", 0)
+    report: dict = {"rollouts": str(args.rollouts), "methods": {}}
+    print(f"{args.rollouts}: success, original test-time steps -> spread")
+    for m, b in grids["original"].items():
+        a = grids["spread"][m]
+        diff = paired_difference(a, b, REPLICATES, rng)
+        lo, hi = diff["ci95"]
+        report["methods"][m] = {
+            "original": float(b.mean()),
+            "spread": float(a.mean()),
+            "spread-original": diff,
+        }
+        print(
+            f"  {m:<10} {b.mean():.3f} -> {a.mean():.3f}   paired {diff['mean']:+.3f} "
+            f"[{lo:+.3f}, {hi:+.3f}]  ({a.shape[0]} tasks x {a.shape[1]} seeds)"
+        )
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1))
+
+
+if __name__ == "__main__":
+    main()
