@@ -48,6 +48,22 @@ def spread_everywhere(lengths: np.ndarray, size: int, rng=None) -> np.ndarray:
     return np.rint(np.linspace(0.0, 1.0, size)[None, :] * (lengths[:, None] - 1)).astype(np.int64)
 
 
+def interior_spread(lengths: np.ndarray, size: int, rng=None) -> np.ndarray:
+    """Training's draw where ``rng`` is given; at test time Algorithm 3's expectation: the
+    first and the last step once each, the other U - 2 evenly spaced over the interior steps
+    (so a short episode's ends are not shown ~U / T times, as neither choice above does,
+    and its last step's reward appears once, as in training)."""
+    if rng is not None:
+        return ORIGINAL(lengths, size, rng)
+    lengths = np.asarray(lengths)
+    interior = 1 + np.linspace(0.0, 1.0, size - 2)[None, :] * (lengths[:, None] - 3)
+    out = np.concatenate(
+        [np.zeros((len(lengths), 1)), np.rint(interior), (lengths - 1)[:, None]], axis=1
+    ).astype(np.int64)
+    # no interior (T <= 2): every step, evenly, as ``spread_everywhere``
+    return np.where(lengths[:, None] > 2, out, spread_everywhere(lengths, size))
+
+
 def successes(
     rollouts: Path, subsamplers: dict[str, object], threads: int = 1
 ) -> dict[str, dict[str, np.ndarray]]:
@@ -86,24 +102,25 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="also write the figures here")
     args = parser.parse_args()
     grids = successes(
-        args.rollouts, {"original": ORIGINAL, "spread": spread_everywhere}, args.threads
+        args.rollouts,
+        {"original": ORIGINAL, "spread": spread_everywhere, "interior": interior_spread},
+        args.threads,
     )
     rng = stream_rng("bootstrap", 0)
     report: dict = {"rollouts": str(args.rollouts), "methods": {}}
-    print(f"{args.rollouts}: success, original test-time steps -> spread")
+    print(f"{args.rollouts}: success with the original test-time steps, and each other choice")
     for m, b in grids["original"].items():
-        a = grids["spread"][m]
-        diff = paired_difference(a, b, REPLICATES, rng)
-        lo, hi = diff["ci95"]
-        report["methods"][m] = {
-            "original": float(b.mean()),
-            "spread": float(a.mean()),
-            "spread-original": diff,
-        }
-        print(
-            f"  {m:<10} {b.mean():.3f} -> {a.mean():.3f}   paired {diff['mean']:+.3f} "
-            f"[{lo:+.3f}, {hi:+.3f}]  ({a.shape[0]} tasks x {a.shape[1]} seeds)"
-        )
+        report["methods"][m] = {"original": float(b.mean())}
+        for name in ("spread", "interior"):
+            a = grids[name][m]
+            diff = paired_difference(a, b, REPLICATES, rng)
+            lo, hi = diff["ci95"]
+            report["methods"][m] |= {name: float(a.mean()), f"{name}-original": diff}
+            print(
+                f"  {m:<10} original {b.mean():.3f}, {name} {a.mean():.3f}: paired "
+                f"{diff['mean']:+.3f} [{lo:+.3f}, {hi:+.3f}] ({a.shape[0]} tasks x "
+                f"{a.shape[1]} seeds)"
+            )
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
 

@@ -227,7 +227,7 @@ def test_meta_test_subsampling_reruns_the_stages_episodes_and_spreads_short_ones
     from conftest import ROOT
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
-    from meta_test_subsampling import ORIGINAL, spread_everywhere, successes
+    from meta_test_subsampling import ORIGINAL, interior_spread, spread_everywhere, successes
 
     from pipeline.scoring import Grids
     from pipeline.viz import DatasetView
@@ -246,6 +246,11 @@ def test_meta_test_subsampling_reruns_the_stages_episodes_and_spreads_short_ones
     assert np.bincount(steps[0]).tolist() == [5, 10, 10, 10, 5]
     assert np.all(np.diff(steps[0]) >= 0)
     np.testing.assert_array_equal(steps[1], ORIGINAL(np.array([5, 60]), 40)[1])  # long: as before
+    # Algorithm 3's expectation: the ends once each, U - 2 steps evenly over the interior
+    counts = np.bincount(interior_spread(np.array([12]), 40)[0])
+    assert counts[0] == counts[-1] == 1 and counts[1:-1].sum() == 38 and counts[1:-1].min() >= 3
+    np.testing.assert_array_equal(interior_spread(np.array([2]), 40), spread_everywhere([2], 40))
     # training's random draw is left alone
     rng_a, rng_b = np.random.default_rng(0), np.random.default_rng(0)
     np.testing.assert_array_equal(spread_everywhere([30], 40, rng_a), ORIGINAL([30], 40, rng_b))
+    np.testing.assert_array_equal(interior_spread([30], 40, rng_a), ORIGINAL([30], 40, rng_b))
