@@ -26,14 +26,11 @@ import numpy as np
 import torch
 
 import policies.contextual.context as context
-from benchmarks.trial_signal import inputs_of
-from pipeline.checkpoints import resolve_device, seed_paths
-from pipeline.meta_test import protocol_seeds, run_meta_test
-from pipeline.methods import method
+from benchmarks.trial_signal import inputs_of, per_seed
+from pipeline.meta_test import run_meta_test
 from pipeline.seeds import stream_rng
-from pipeline.stages.meta_test_rollouts import _setting, _uses_images, common_seeds
+from pipeline.stages.meta_test_rollouts import _setting, _uses_images
 from pipeline.statistics import REPLICATES, paired_difference
-from policies.factory import load_policy
 
 METHODS = ["mil", "wtl_trial", "wtl"]
 ORIGINAL = context.subsample_batch
@@ -73,15 +70,9 @@ def successes(
     inputs, params = inputs_of(rollouts)
     methods = [m for m in METHODS if m in inputs]
     setting = _setting(params, inputs, _uses_images(inputs, methods))
-    device = resolve_device(params.device)
     out: dict[str, dict[str, list]] = {name: {} for name in subsamplers}
     try:
-        for seed in common_seeds(inputs, methods):
-            policies = {
-                m: load_policy(seed_paths(inputs[m])[seed], method(m).policy_type, device)
-                for m in methods
-            }
-            seeds = protocol_seeds(params.seed, setting.demos.task_ids, seed)
+        for policies, seeds in per_seed(inputs, params, setting.demos.task_ids, methods):
             for name, subsample in subsamplers.items():
                 context.subsample_batch = subsample
                 run = run_meta_test(

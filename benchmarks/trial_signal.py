@@ -61,6 +61,18 @@ def inputs_of(rollouts: Path) -> tuple[dict[str, Path], RolloutsParams]:
     return inputs, RolloutsParams(**lineage["params"])
 
 
+def per_seed(inputs: dict[str, Path], params: RolloutsParams, task_ids, methods: list[str]):
+    """Per training seed the rollouts stage's methods share: their final checkpoints and
+    Algorithm 2's seeds, as the stage drew them."""
+    device = resolve_device(params.device)
+    for seed in common_seeds(inputs, methods):
+        policies = {
+            m: load_policy(seed_paths(inputs[m])[seed], method(m).policy_type, device)
+            for m in methods
+        }
+        yield policies, protocol_seeds(params.seed, task_ids, seed)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("rollouts", type=Path, help="a gripper rollouts stage's output dir")
@@ -78,7 +90,6 @@ def main() -> None:
             f"{args.rollouts}: a {setting.suite.name} dataset; this reads gripper outcomes"
         )
     tasks = [setting.suite.task_from_facts(f) for f in setting.demos.facts]
-    device = resolve_device(params.device)
 
     def outcomes(episodes) -> list[str]:
         return [
@@ -88,12 +99,7 @@ def main() -> None:
 
     pairs = Counter()  # (trial outcome, re-trial as run, re-trial told the opposite)
     try:
-        for seed in common_seeds(inputs, METHODS):
-            policies = {
-                name: load_policy(seed_paths(inputs[name])[seed], method(name).policy_type, device)
-                for name in METHODS
-            }
-            seeds = protocol_seeds(params.seed, setting.demos.task_ids, seed)
+        for policies, seeds in per_seed(inputs, params, setting.demos.task_ids, METHODS):
             run = run_meta_test(
                 setting.suite, setting.envs, setting.demos, policies, seeds, include_expert=False
             )
