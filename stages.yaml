@@ -467,7 +467,10 @@ presets:
     gripper_mil: &keypoint_mil
       <<: *keypoint_train
       steps: 8000   # the state-space meta_val's 16,000 was not tried on keypoints
-      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
+      # the paper's Table 2 sweep (K x lr) on this preset's meta_val, as pi_II's: 0.512
+      # against 0.438 at lr 3.16e-3 K 10 (docs/meta_val/vision_cpu_table2_sweep.json)
+      lr: 0.001
+      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv, mdn_components: 20}
     gripper_wtl_trial: &keypoint_wtl_trial
       <<: *keypoint_train
       policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv, mdn_components: 20}
@@ -478,8 +481,12 @@ presets:
     gripper_wtl: &keypoint_wtl
       <<: *keypoint_train
       deps: {demos: gripper_keypoint_demos}
+      # the Table 2 sweep on this preset's meta_val, as MIL's: 0.675 against 0.525 at lr
+      # 1e-3 K 10, paired +0.150 [+0.000, +0.300] (docs/meta_val/vision_cpu_table2_sweep.json)
+      lr: 0.00316
       policy_config:
         <<: *keypoint_policy
+        mdn_components: 20
         demo_embedding: temporal_conv
         trial_embedding: temporal_conv
         use_trial_success: true
