@@ -1,17 +1,18 @@
-"""Does the test-time subsampling of a short episode matter? Algorithm 2 again with another
-deterministic choice of the context steps, the same checkpoints.
+"""Does the test-time subsampling of a short episode matter? Algorithm 2 again with other
+deterministic choices of the context steps, the same checkpoints.
 
 Training draws Algorithm 3's steps at random: the first and the last, the other U - 2
-uniformly from the interior, so in expectation every step of a short episode is shown
-equally often. At test time the policies use the original code's deterministic choice,
-``sort(arange(U) mod T)`` for T <= U (``policies/blocks/subsample.py``): for a 27-step
-episode the first 13 steps appear twice and the rest once, as if the first half had been
-slowed down. Successful gripper trials (and demos) end early, so they are the ones shown
-this way. This re-runs a rollouts stage's Algorithm 2 per training seed as the stage did
-(its demos, reset seeds, final checkpoints; the matrix and rates equal the stage's), then
-once more with ``spread`` steps for every length, ``rint(linspace(0, T - 1, U))`` (what
-the code already uses for T > U), and prints both, with the paired difference per method
-on the same tasks and seeds. Only acting changes: nothing is retrained.
+uniformly from the interior, so in expectation every interior step of a short episode is
+shown equally often and the ends once. At test time the policies use the original code's
+deterministic choice, ``sort(arange(U) mod T)`` for T <= U (``policies/blocks/subsample.py``):
+for a 27-step episode the first 13 steps appear twice and the rest once, as if the first half
+had been slowed down. Successful gripper trials (and demos) end early, so they are the ones
+shown this way. This re-runs a rollouts stage's Algorithm 2 per training seed as the stage
+did (its demos, reset seeds, final checkpoints; the rates equal the stage's), then once with
+``spread`` steps for every length, ``rint(linspace(0, T - 1, U))`` (what the code already
+uses for T > U), and once with ``interior``, Algorithm 3's expectation (the ends once, U - 2
+evenly over the interior), and prints each against the original with the paired difference
+per method on the same tasks and seeds. Only acting changes: nothing is retrained.
 
     uv run python benchmarks/meta_test_subsampling.py OUT/gripper_rollouts__base/<version>
 """
@@ -48,8 +49,8 @@ def spread_everywhere(lengths: np.ndarray, size: int, rng=None) -> np.ndarray:
 def interior_spread(lengths: np.ndarray, size: int, rng=None) -> np.ndarray:
     """Training's draw where ``rng`` is given; at test time Algorithm 3's expectation: the
     first and the last step once each, the other U - 2 evenly spaced over the interior steps
-    (so a short episode's ends are not shown ~U / T times, as neither choice above does,
-    and its last step's reward appears once, as in training)."""
+    (so a short episode's ends are not shown ~U / T times, as the original choice shows
+    them, and its last step's reward appears once, as in training)."""
     if rng is not None:
         return ORIGINAL(lengths, size, rng)
     lengths = np.asarray(lengths)
