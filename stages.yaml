@@ -461,6 +461,10 @@ presets:
       deps: {demos: gripper_keypoint_demos}
       policy_config: &keypoint_policy
         <<: *gripper_policy
+        # K 20 for every method: the Table 2 sweep on this preset's meta_val chose it for BC
+        # (0.200 against 0.125 at K 10), MIL and pi_II; pi_I has the state-space meta_val's
+        # (docs/meta_val/vision_cpu_bc_sweep.json, vision_cpu_table2_sweep.json)
+        mdn_components: 20
         state_dims: &keypoint_dims [0, 1, 2, 3, 4, 5, 6, 25, 26, 27, 28, 29, 30, 31, 32, 33,
           34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54,
           55, 56]
@@ -470,10 +474,10 @@ presets:
       # the paper's Table 2 sweep (K x lr) on this preset's meta_val, as pi_II's: 0.512
       # against 0.438 at lr 3.16e-3 K 10 (docs/meta_val/vision_cpu_table2_sweep.json)
       lr: 0.001
-      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv, mdn_components: 20}
+      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
     gripper_wtl_trial: &keypoint_wtl_trial
       <<: *keypoint_train
-      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv, mdn_components: 20}
+      policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
     # 2 trials per meta-train task (the paper: 1): the state-space meta_val's 1 -> 2 gain,
     # checked on this preset's meta_val against 1 (docs/vision.md)
     gripper_trials: &keypoint_trials
@@ -486,7 +490,6 @@ presets:
       lr: 0.00316
       policy_config:
         <<: *keypoint_policy
-        mdn_components: 20
         demo_embedding: temporal_conv
         trial_embedding: temporal_conv
         use_trial_success: true
