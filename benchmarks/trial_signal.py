@@ -19,14 +19,16 @@ from __future__ import annotations
 import argparse
 import json
 from collections import Counter
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
 import torch
+from lerobot.policies.pretrained import PreTrainedPolicy
 
 from env.gripper.outcomes import OUTCOMES
 from pipeline.checkpoints import resolve_device, seed_paths
-from pipeline.meta_test import pad_episodes, protocol_seeds, run_meta_test
+from pipeline.meta_test import ProtocolSeeds, pad_episodes, protocol_seeds, run_meta_test
 from pipeline.methods import method
 from pipeline.stages.meta_test_rollouts import (
     RolloutsParams,
@@ -61,7 +63,9 @@ def inputs_of(rollouts: Path) -> tuple[dict[str, Path], RolloutsParams]:
     return inputs, RolloutsParams(**lineage["params"])
 
 
-def per_seed(inputs: dict[str, Path], params: RolloutsParams, task_ids, methods: list[str]):
+def per_seed(
+    inputs: dict[str, Path], params: RolloutsParams, task_ids: Sequence[int], methods: list[str]
+) -> Iterator[tuple[dict[str, PreTrainedPolicy], ProtocolSeeds]]:
     """Per training seed the rollouts stage's methods share: their final checkpoints and
     Algorithm 2's seeds, as the stage drew them."""
     device = resolve_device(params.device)
