@@ -510,6 +510,18 @@ presets:
     gripper_wtl: {<<: *keypoint_wtl, seeds: [2, 3]}
     gripper_rollouts: {<<: *keypoint_rollouts, seed: 1}
     gripper_eval: {seed: 1}
+  # vision_cpu with 4 training seeds instead of 2 (the paper: 5), every other setting the
+  # preset's: the seed level is what widens its paired intervals (MIL 0.625 / 0.375 by
+  # seed). Over the 2-hour budget on 2 cores (docs/vision.md); seeds 0 and 1 are the preset's
+  vision_cpu_seeds4:
+    gripper_demos: *camera_demos
+    gripper_keypoint_encoder: *vision_cpu_encoder
+    gripper_bc: &keypoint_train_seeds4 {<<: *keypoint_train, seeds: [0, 1, 2, 3]}
+    gripper_mil: {<<: *keypoint_mil, seeds: [0, 1, 2, 3]}
+    gripper_wtl_trial: {<<: *keypoint_wtl_trial, seeds: [0, 1, 2, 3]}
+    gripper_trials: *keypoint_trials
+    gripper_wtl: {<<: *keypoint_wtl, seeds: [0, 1, 2, 3]}
+    gripper_rollouts: *keypoint_rollouts
   # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
   vision_paper:
     gripper_demos: {<<: *camera_demos, extra_train_tasks: 0}
