@@ -323,6 +323,11 @@ def scheduling_kept() -> Iterator[None]:
 # is refused instead (~200 MB a camera at 300x220).
 STREAMING_QUEUE_FRAMES = 1024
 
+# The size at which a camera's video goes on in a new file. LeRobot appends each episode to
+# the open file by remuxing the whole file, so an append costs what the file holds: at its
+# default (200 MB) a camera-demos piece's appends grew with every episode (docs/vision.md)
+VIDEO_FILE_MB = 10
+
 
 class StockDatasetWriter:
     """LeRobot's own writer, frame by frame (used for image datasets and as a reference).
@@ -330,7 +335,8 @@ class StockDatasetWriter:
     Videos use LeRobot's streaming encoder (``streaming_encoding``): frames go to the AV1
     encoder as they are added, not through a PNG file each and a second pass at
     ``save_episode`` (2.6x the frames/s, the same video bytes; docs/vision.md). It computes
-    the camera's stats over every pixel rather than from sampled frames."""
+    the camera's stats over every pixel rather than from sampled frames. A video file holds
+    up to ``VIDEO_FILE_MB``, so appending an episode costs at most that file's remux."""
 
     def __init__(
         self, root: Path, repo_id: str, fps: int, features: dict, videos: bool = False, **kwargs
@@ -341,6 +347,7 @@ class StockDatasetWriter:
             kwargs = {
                 "streaming_encoding": True,
                 "encoder_queue_maxsize": STREAMING_QUEUE_FRAMES,
+                "video_files_size_in_mb": VIDEO_FILE_MB,
                 **kwargs,
             }
         self.max_frames = kwargs.get("encoder_queue_maxsize") if videos else None

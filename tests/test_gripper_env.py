@@ -264,3 +264,22 @@ def test_crop_and_resize_centre_and_random():
     assert len({round(float(m), 4) for m in shifted.mean(dim=(1, 2, 3))}) > 1  # one crop each
     with pytest.raises(ValueError, match="220, 300"):
         crop_and_resize(torch.zeros(1, 3, 100, 100))
+
+
+def test_centre_crop_is_the_random_crops_gather_at_the_centre():
+    """The evaluation path slices; the training path gathers per-frame offsets: at the
+    centre offsets both give the same floats, bit for bit, from uint8 and float frames."""
+    import torch
+    import torch.nn.functional as F
+
+    from env.gripper.camera import POLICY_SIZE, crop_and_resize, crops_at
+
+    frames = torch.randint(0, 256, (3, 3, 220, 300), generator=torch.Generator().manual_seed(0))
+    frames = frames.to(torch.uint8)
+    centre = torch.full((3,), 10)
+    gathered = crops_at(frames, centre, centre).float() / 255.0
+    expected = F.interpolate(
+        gathered, size=POLICY_SIZE, mode="bilinear", antialias=True, align_corners=False
+    )
+    assert torch.equal(crop_and_resize(frames), expected)
+    assert torch.equal(crop_and_resize(frames.float() / 255.0), expected)

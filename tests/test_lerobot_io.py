@@ -10,6 +10,7 @@ import torch
 
 from pipeline.episode_stats import episode_stats
 from pipeline.lerobot_io import (
+    VIDEO_FILE_MB,
     StateDatasetWriter,
     StockDatasetWriter,
     load_dataset,
@@ -219,6 +220,40 @@ def test_merged_pieces_are_the_dataset_one_writer_makes(tmp_path):
         )
     table = pq.read_table(next((tmp_path / "merged" / "data").rglob("*.parquet")))
     assert pa.types.is_fixed_size_list(table.schema.field("observation.state").type)
+
+
+def test_a_video_goes_on_in_a_new_file_at_the_size_limit(tmp_path):
+    """A camera's video starts a new file at ``VIDEO_FILE_MB`` (LeRobot remuxes the whole
+    open file to append an episode, so the limit bounds an append's cost). Stock LeRobot
+    reads the same items from a file per episode as from one file, merged pieces too."""
+    features, episodes = _camera_episodes(4, size=64, seed=1)
+
+    def write(root, part, limit_mb):
+        writer = StockDatasetWriter(
+            root, "test/ds", 20, features, videos=True, video_files_size_in_mb=limit_mb
+        )
+        for frames, task in part:
+            writer.add_episode(frames, task)
+        writer.finalize()
+        return root
+
+    def videos(root):
+        return sorted((root / "videos").rglob("*.mp4"))
+
+    one = write(tmp_path / "one", episodes, 1000)
+    many = write(tmp_path / "many", episodes, 0.001)  # each episode over the limit
+    assert len(videos(one)) == 1 and len(videos(many)) == len(episodes)
+    reference = load_dataset(one, "test/ds")
+    _assert_same_items_and_stats(load_dataset(many, "test/ds"), reference)
+    pieces = [
+        write(tmp_path / f"piece{i}", part, 0.001)
+        for i, part in enumerate((episodes[:2], episodes[2:]))
+    ]
+    merge_datasets(pieces, tmp_path / "merged", "test/ds", {"train": "0:4"})
+    assert len(videos(tmp_path / "merged")) == len(episodes)
+    _assert_same_items_and_stats(load_dataset(tmp_path / "merged", "test/ds"), reference)
+    default = StockDatasetWriter(tmp_path / "default", "test/ds", 20, features, videos=True)
+    assert default.dataset.meta.video_files_size_in_mb == VIDEO_FILE_MB
 
 
 def test_streamed_video_is_the_video_of_the_png_path(tmp_path):

@@ -29,24 +29,30 @@ def crop_and_resize(frames: torch.Tensor, generator: torch.Generator | None = No
         )
     lead = frames.shape[:-3]
     images = frames.reshape(-1, 3, *FRAME_SIZE)
-    images = images.float() / 255.0 if images.dtype == torch.uint8 else images.float()
     (h, w), (ch, cw) = FRAME_SIZE, CROP_SIZE
-    n = images.shape[0]
-    if generator is None:
-        top = torch.full((n,), (h - ch) // 2)
-        left = torch.full((n,), (w - cw) // 2)
+    if generator is None:  # one offset for all: a slice (the gather costs ~4x per frame)
+        top, left = (h - ch) // 2, (w - cw) // 2
+        crops = images[:, :, top : top + ch, left : left + cw]
     else:
+        n = images.shape[0]
         top = torch.randint(0, h - ch + 1, (n,), generator=generator)
         left = torch.randint(0, w - cw + 1, (n,), generator=generator)
-    rows = (top[:, None] + torch.arange(ch)).to(images.device)  # (n, ch)
-    cols = (left[:, None] + torch.arange(cw)).to(images.device)  # (n, cw)
-    batch = torch.arange(n, device=images.device)[:, None, None]
-    crops = images.permute(0, 2, 3, 1)[batch, rows[:, :, None], cols[:, None, :]]  # (n, ch, cw, 3)
-    crops = crops.permute(0, 3, 1, 2)
+        crops = crops_at(images, top, left)
+    crops = crops.float() / 255.0 if crops.dtype == torch.uint8 else crops.float()
     resized = F.interpolate(
         crops, size=POLICY_SIZE, mode="bilinear", antialias=True, align_corners=False
     )
     return resized.reshape(*lead, 3, *POLICY_SIZE)
+
+
+def crops_at(images: torch.Tensor, top: torch.Tensor, left: torch.Tensor) -> torch.Tensor:
+    """(n, 3, H, W) images -> (n, 3, 200, 280) crops, frame i's at (``top[i]``, ``left[i]``)."""
+    (ch, cw), n = CROP_SIZE, images.shape[0]
+    rows = (top[:, None] + torch.arange(ch)).to(images.device)  # (n, ch)
+    cols = (left[:, None] + torch.arange(cw)).to(images.device)  # (n, cw)
+    batch = torch.arange(n, device=images.device)[:, None, None]
+    crops = images.permute(0, 2, 3, 1)[batch, rows[:, :, None], cols[:, None, :]]  # (n, ch, cw, 3)
+    return crops.permute(0, 3, 1, 2)
 
 
 CHUNK = 256  # frames resized per call (bounds the float32 working memory)
