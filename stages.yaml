@@ -275,6 +275,13 @@ stages:
     description: the gripper demos with their frames as keypoints (observation.keypoints)
     deps: {episodes: gripper_demos, encoder: gripper_keypoint_encoder}
 
+  # pi_I from MIL's checkpoints, for presets whose pi_I has MIL's settings (the same
+  # objective and network: the same weights), bound there in gripper_wtl_trial's place
+  gripper_wtl_trial_of_mil:
+    fn: sampling_policy
+    description: WTL Phase I policy pi_I as MIL's checkpoints with sampled actions (not trained again)
+    deps: {policy: gripper_mil}
+
   # Meta-World (docs/metaworld.md; not a default target): `wtl run --preset metaworld
   # metaworld_eval`. Its tasks and splits are Meta-World's (ML10: 10 train, 5 held-out
   # environments); the generic stages with the gripper's architecture as configuration.
@@ -475,13 +482,18 @@ presets:
       # against 0.438 at lr 3.16e-3 K 10 (docs/meta_val/vision_cpu_table2_sweep.json)
       lr: 0.001
       policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
+    # pi_I's settings here are MIL's, so its training made MIL's weights byte for byte:
+    # trials and rollouts take pi_I from gripper_wtl_trial_of_mil (MIL's checkpoints,
+    # sampled) and this stage is not run (`wtl run ... gripper_wtl_trial` trains it)
     gripper_wtl_trial: &keypoint_wtl_trial
       <<: *keypoint_train
       policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
     # 2 trials per meta-train task (the paper: 1): the state-space meta_val's 1 -> 2 gain,
     # checked on this preset's meta_val against 1 (docs/vision.md)
     gripper_trials: &keypoint_trials
-      {trials_per_task: 2, batch_envs: 32, deps: {demos: gripper_keypoint_demos}}
+      trials_per_task: 2
+      batch_envs: 32
+      deps: {demos: gripper_keypoint_demos, trial_policy: gripper_wtl_trial_of_mil}
     gripper_wtl: &keypoint_wtl
       <<: *keypoint_train
       deps: {demos: gripper_keypoint_demos}
@@ -496,7 +508,7 @@ presets:
     gripper_rollouts: &keypoint_rollouts
       batch_envs: 40
       curve_tasks: 8
-      deps: {demos: gripper_keypoint_demos, mil_maml: null}
+      deps: {demos: gripper_keypoint_demos, mil_maml: null, wtl_trial: gripper_wtl_trial_of_mil}
   # vision_cpu with other seeds for every stream, as `reseed` for the default pipeline:
   # another draw of the tasks (meta-test included), demos, encoder, training seeds, trials,
   # meta-test layouts and bootstrap resamples

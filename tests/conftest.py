@@ -72,13 +72,15 @@ _CAMERA_TINY = f"""
                   demo_embedding: temporal_conv}}}}
     gripper_wtl_trial: {{<<: *tiny, policy_config: {{<<: *gripper_policy, state_dims: {_DIMS},
                         demo_embedding: temporal_conv}}}}
-    gripper_trials: {{trials_per_task: 1, batch_envs: 8, deps: {{demos: gripper_keypoint_demos}}}}
+    gripper_trials: {{trials_per_task: 1, batch_envs: 8,
+                     deps: {{demos: gripper_keypoint_demos, trial_policy: gripper_wtl_trial_of_mil}}}}
     gripper_wtl:
       <<: *tiny
       policy_config: {{<<: *gripper_policy, state_dims: {_DIMS}, demo_embedding: temporal_conv,
                       trial_embedding: temporal_conv, use_trial_success: true}}
     gripper_rollouts: {{n_tasks: 2, curve_tasks: 1, batch_envs: 4,
-                       deps: {{demos: gripper_keypoint_demos, mil_maml: null}}}}
+                       deps: {{demos: gripper_keypoint_demos, mil_maml: null,
+                              wtl_trial: gripper_wtl_trial_of_mil}}}}
 """
 
 

@@ -65,6 +65,8 @@ def test_the_demos_frames_become_keypoints_by_the_frozen_encoder(keypoint_pipeli
 
 def test_trials_and_rollouts_see_the_camera_through_the_same_encoder(keypoint_pipeline):
     _, made = keypoint_pipeline
+    # pi_I is MIL's checkpoints, sampled (the preset gives it MIL's settings): not trained
+    assert "gripper_wtl_trial_of_mil" in made and "gripper_wtl_trial" not in made
     for stage in ("gripper_trials", "gripper_rollouts"):
         info = json.loads((made[stage] / "meta" / "info.json").read_text())
         assert info["features"]["observation.state"]["shape"] == [25]
