@@ -73,7 +73,8 @@ _CAMERA_TINY = f"""
     gripper_wtl_trial: {{<<: *tiny, policy_config: {{<<: *gripper_policy, state_dims: {_DIMS},
                         demo_embedding: temporal_conv}}}}
     gripper_trials: {{trials_per_task: 1, batch_envs: 8,
-                     deps: {{demos: gripper_keypoint_demos, trial_policy: gripper_wtl_trial_of_mil}}}}
+                     deps: {{demos: gripper_keypoint_demos,
+                            trial_policy: gripper_wtl_trial_of_mil}}}}
     gripper_wtl:
       <<: *tiny
       policy_config: {{<<: *gripper_policy, state_dims: {_DIMS}, demo_embedding: temporal_conv,
