@@ -266,20 +266,30 @@ def test_crop_and_resize_centre_and_random():
         crop_and_resize(torch.zeros(1, 3, 100, 100))
 
 
-def test_centre_crop_is_the_random_crops_gather_at_the_centre():
+@pytest.mark.parametrize("n", [1, 3])
+@pytest.mark.parametrize("rendered", [False, True])
+def test_centre_crop_is_the_random_crops_gather_at_the_centre(n, rendered):
     """The evaluation path slices; the training path gathers per-frame offsets: at the
-    centre offsets both give the same floats, bit for bit, from uint8 and float frames."""
+    centre offsets both give the same floats, bit for bit, from uint8 and float frames, in
+    the same (channels-last) layout, for one frame too. The layout matters: the encoder's
+    conv rounds differently on the two, and a closed-loop trial turns that into other
+    episodes (what a single-frame NCHW slice did in the env's loop)."""
     import torch
     import torch.nn.functional as F
 
     from env.gripper.camera import POLICY_SIZE, crop_and_resize, crops_at
 
-    frames = torch.randint(0, 256, (3, 3, 220, 300), generator=torch.Generator().manual_seed(0))
+    frames = torch.randint(0, 256, (n, 3, 220, 300), generator=torch.Generator().manual_seed(0))
     frames = frames.to(torch.uint8)
-    centre = torch.full((3,), 10)
+    if rendered:  # as the env renders them: (n, H, W, 3), seen channels-first
+        frames = frames.permute(0, 2, 3, 1).contiguous().permute(0, 3, 1, 2)
+    centre = torch.full((n,), 10)
     gathered = crops_at(frames, centre, centre).float() / 255.0
     expected = F.interpolate(
         gathered, size=POLICY_SIZE, mode="bilinear", antialias=True, align_corners=False
     )
-    assert torch.equal(crop_and_resize(frames), expected)
-    assert torch.equal(crop_and_resize(frames.float() / 255.0), expected)
+    for given in (frames, frames.float() / 255.0):
+        out = crop_and_resize(given)
+        assert torch.equal(out, expected)
+        assert out.is_contiguous(memory_format=torch.channels_last)
+        assert expected.is_contiguous(memory_format=torch.channels_last)

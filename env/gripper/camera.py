@@ -38,6 +38,10 @@ def crop_and_resize(frames: torch.Tensor, generator: torch.Generator | None = No
         top = torch.randint(0, h - ch + 1, (n,), generator=generator)
         left = torch.randint(0, w - cw + 1, (n,), generator=generator)
         crops = crops_at(images, top, left)
+    # channels-last, as the gather's permute leaves it: the CNN's conv rounds differently on
+    # the two layouts, and a closed-loop rollout turns that last-bit difference into other
+    # episodes, so both paths hand the encoder one layout
+    crops = crops.contiguous(memory_format=torch.channels_last)
     crops = crops.float() / 255.0 if crops.dtype == torch.uint8 else crops.float()
     resized = F.interpolate(
         crops, size=POLICY_SIZE, mode="bilinear", antialias=True, align_corners=False
