@@ -1,6 +1,7 @@
 """The trial loop's frames/s: pi_I (one seed of a trial-policy stage) acting in the camera
 env through the keypoint encoder, 32 sub-envs, as ``collect_trials`` runs it; the envs made
-once, one warm-up batch, then ``--tasks`` meta-train tasks timed. Prints the episodes'
+once, one warm-up batch, then ``--tasks`` meta-train tasks timed (``collect_trials``'s
+``trials_in``, first trial of each task at the stage's seed 0). Prints the episodes'
 frames and successes too, so two code versions can be compared episode for episode.
 
 Run alone: ``uv run python benchmarks/bench_trial_loop.py DIR/gripper_keypoint_demos/<v>
@@ -18,9 +19,7 @@ import torch
 from pipeline.checkpoints import seed_paths
 from pipeline.episode_bank import load_episode_bank
 from pipeline.keypoint_encoder import dataset_envs
-from pipeline.meta_test import demos_of, policy_act_fn
-from pipeline.rollout import rollout_in_batches
-from pipeline.suites import get_suite
+from pipeline.stages.collect_trials import trials_in
 from policies.factory import load_policy
 
 
@@ -35,23 +34,12 @@ def main() -> None:
     torch.set_num_threads(1)
     policy = load_policy(seed_paths(args.trial_policy)[args.seed], "wtl_trial")
     demos = load_episode_bank(args.demos, extra=("task_id",))
-    suite = get_suite(demos.header["env_id"])
     tasks = [t for t in demos.tasks if t.split == "meta_train"][: args.envs + args.tasks]
+    jobs = [(args.seed, t, 0, int(t.episodes[0])) for t in tasks]  # as collect_trials's
     envs = dataset_envs(args.demos, demos.header, args.envs, False)
-    torch.manual_seed(0)
 
     def trials(lo: int, hi: int):
-        mine = demos_of(demos, tasks[lo:hi], [int(t.episodes[0]) for t in tasks[lo:hi]])
-        return rollout_in_batches(
-            envs,
-            lambda b: policy_act_fn(
-                policy, mine.episodes, b, sample=True, policy_view=suite.policy_view
-            ),
-            [suite.task_from_facts(f) for f in mine.facts],
-            list(range(lo, hi)),
-            suite.max_steps,
-            info_keys=suite.info_keys,
-        )
+        return trials_in(envs, policy, demos, jobs[lo:hi], 0, args.seed)
 
     trials(0, args.envs)  # warm-up
     started = time.perf_counter()

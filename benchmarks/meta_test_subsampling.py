@@ -32,6 +32,7 @@ from pipeline.meta_test import run_meta_test
 from pipeline.seeds import stream_rng
 from pipeline.stages.meta_test_rollouts import _setting, _uses_images
 from pipeline.statistics import REPLICATES, paired_difference
+from policies.blocks.subsample import evenly_spaced
 
 METHODS = ["mil", "wtl_trial", "wtl"]
 ORIGINAL = context.subsample_batch
@@ -42,8 +43,7 @@ def spread_everywhere(lengths: np.ndarray, size: int, rng=None) -> np.ndarray:
     first to the last for every length (each step of a short episode ~U / T times)."""
     if rng is not None:
         return ORIGINAL(lengths, size, rng)
-    lengths = np.asarray(lengths)
-    return np.rint(np.linspace(0.0, 1.0, size)[None, :] * (lengths[:, None] - 1)).astype(np.int64)
+    return evenly_spaced(lengths, size)
 
 
 def interior_spread(lengths: np.ndarray, size: int, rng=None) -> np.ndarray:

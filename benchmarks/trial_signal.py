@@ -27,18 +27,17 @@ import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
 
 from env.gripper.outcomes import OUTCOMES
-from pipeline.checkpoints import resolve_device, seed_paths
+from pipeline.checkpoints import resolve_device
 from pipeline.meta_test import ProtocolSeeds, pad_episodes, protocol_seeds, run_meta_test
-from pipeline.methods import method
 from pipeline.stages.meta_test_rollouts import (
     RolloutsParams,
     _setting,
     _uses_images,
     common_seeds,
+    seed_policies,
 )
 from pipeline.suites.gripper import episode_outcome
 from policies.contextual.episodes import PaddedEpisodes
-from policies.factory import load_policy
 
 METHODS = ["wtl_trial", "wtl"]
 
@@ -70,11 +69,10 @@ def per_seed(
     Algorithm 2's seeds, as the stage drew them."""
     device = resolve_device(params.device)
     for seed in common_seeds(inputs, methods):
-        policies = {
-            m: load_policy(seed_paths(inputs[m])[seed], method(m).policy_type, device)
-            for m in methods
-        }
-        yield policies, protocol_seeds(params.seed, task_ids, seed)
+        yield (
+            seed_policies(inputs, methods, seed, device),
+            protocol_seeds(params.seed, task_ids, seed),
+        )
 
 
 def main() -> None:

@@ -370,10 +370,8 @@ class StockDatasetWriter:
                 value = np.asarray(values[t])
                 frame[key] = value.reshape(1) if shapes[key] == (1,) and value.ndim == 0 else value
             frame["task"] = task
-            if t == 0:  # the first frame starts the episode's encoder (LeRobot's add_frame)
-                with scheduling_kept():
-                    self.dataset.add_frame(frame)
-            else:
+            # the first frame starts the episode's encoder (LeRobot's add_frame)
+            with scheduling_kept() if t == 0 else contextlib.nullcontext():
                 self.dataset.add_frame(frame)
         with scheduling_kept():  # the episode's videos are finished here
             self.dataset.save_episode()

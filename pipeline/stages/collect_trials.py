@@ -17,7 +17,7 @@ from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import demos_of, policy_act_fn
 from pipeline.methods import method
 from pipeline.registry import stage
-from pipeline.rollout import rollout_in_batches
+from pipeline.rollout import Episode, rollout_in_batches
 from pipeline.seeds import small_seed, stream_rng, stream_seed
 from pipeline.suites import get_suite
 from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
@@ -69,36 +69,44 @@ def _trials_of_seed(
     n_envs: int,
     progress,
     loaded: tuple | None = None,
-) -> list:
-    """pi_I seed ``policy_seed``'s trials of ``jobs`` ((seed, task, trial, conditioning demo)
-    each), ``n_envs`` at a time; ``loaded`` (its policy, the demos bank) where the caller has
-    them, else read here (in a process of its own)."""
+) -> list[Episode]:
+    """pi_I seed ``policy_seed``'s trials of ``jobs``, ``n_envs`` at a time; ``loaded`` (its
+    policy, the demos bank) where the caller has them, else read here (in a process of its
+    own)."""
     if loaded is None:
         path = seed_paths(trial_policy)[policy_seed]
         policy = load_policy(path, method("wtl_trial").policy_type, resolve_device(params.device))
         demos = load_episode_bank(demos_root, extra=("task_id",), images=policy.config.uses_images)
     else:
         policy, demos = loaded
-    suite = get_suite(demos.header["env_id"])
-    mine = demos_of(demos, [j[1] for j in jobs], [j[3] for j in jobs])
     envs = dataset_envs(demos_root, demos.header, n_envs, policy.config.uses_images)
     try:
-        # pi_I samples its actions from torch's generator: seeded here, the trials are a
-        # function of the stage's inputs and seed, not of what ran before in the process
-        torch.manual_seed(small_seed("trial_actions", params.seed, policy_seed))
-        return rollout_in_batches(
-            envs,
-            lambda batch: policy_act_fn(
-                policy, mine.episodes, batch, sample=True, policy_view=suite.policy_view
-            ),
-            [suite.task_from_facts(f) for f in mine.facts],
-            [stream_seed("trial", params.seed, policy_seed, j[1].task_id, j[2]) for j in jobs],
-            suite.max_steps,
-            on_batch=progress,
-            info_keys=suite.info_keys,
-        )
+        return trials_in(envs, policy, demos, jobs, params.seed, policy_seed, progress)
     finally:
         envs.close()
+
+
+def trials_in(
+    envs, policy, demos, jobs: list[tuple], seed: int, policy_seed: int, progress=None
+) -> list[Episode]:
+    """pi_I seed ``policy_seed``'s trials of ``jobs`` ((seed, task, trial, conditioning demo)
+    each) in ``envs``, a function of the stage's ``seed`` and the jobs alone."""
+    suite = get_suite(demos.header["env_id"])
+    mine = demos_of(demos, [j[1] for j in jobs], [j[3] for j in jobs])
+    # pi_I samples its actions from torch's generator: seeded here, the trials are a function
+    # of the stage's inputs and seed, not of what ran before in the process
+    torch.manual_seed(small_seed("trial_actions", seed, policy_seed))
+    return rollout_in_batches(
+        envs,
+        lambda batch: policy_act_fn(
+            policy, mine.episodes, batch, sample=True, policy_view=suite.policy_view
+        ),
+        [suite.task_from_facts(f) for f in mine.facts],
+        [stream_seed("trial", seed, policy_seed, j[1].task_id, j[2]) for j in jobs],
+        suite.max_steps,
+        on_batch=progress,
+        info_keys=suite.info_keys,
+    )
 
 
 @stage("collect_trials", params=TrialsParams, output="dataset", inputs=("demos", "trial_policy"))

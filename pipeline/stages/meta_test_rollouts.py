@@ -104,6 +104,14 @@ def common_seeds(inputs: dict, methods: list[str]) -> list[int]:
     return sorted(seeds)
 
 
+def seed_policies(inputs: dict, methods: list[str], seed: int, device: str) -> dict[str, Any]:
+    """Training seed ``seed``'s final checkpoint of each method, loaded."""
+    return {
+        name: load_policy(seed_paths(inputs[name])[seed], method(name).policy_type, device)
+        for name in methods
+    }
+
+
 @dataclass
 class Run:
     """One method's episodes to write: whose, at which snapshot, of which tasks."""
@@ -183,11 +191,7 @@ def _seed_runs(
     learning-curve episodes; each run of Algorithm 2 seeds its own streams, so seeds can run
     in any order or side by side. In a process of its own (``setting`` None) it sets up its
     own demos and env."""
-    device = resolve_device(params.device)
-    finals = {
-        name: load_policy(seed_paths(inputs[name])[seed], method(name).policy_type, device)
-        for name in methods
-    }
+    finals = seed_policies(inputs, methods, seed, resolve_device(params.device))
     own = setting is None
     if own:
         setting = _setting(params, inputs, vision=False)  # split only without camera views

@@ -33,11 +33,16 @@ def subsample_batch(
     lengths = np.asarray(lengths)
     if rng is None:
         short = np.sort(np.arange(size)[None, :] % lengths[:, None], axis=1)
-        spread = np.rint(np.linspace(0.0, 1.0, size)[None, :] * (lengths[:, None] - 1))
-        return np.where(lengths[:, None] <= size, short, spread.astype(np.int64))
+        return np.where(lengths[:, None] <= size, short, evenly_spaced(lengths, size))
     u = rng.random((len(lengths), size - 2))
     interior = 1 + np.floor(u * np.maximum(lengths[:, None] - 2, 1)).astype(np.int64)
     interior = np.minimum(interior, np.maximum(lengths[:, None] - 2, 0))
     first = np.zeros((len(lengths), 1), dtype=np.int64)
     last = (lengths - 1)[:, None]
     return np.sort(np.concatenate([first, interior, last], axis=1), axis=1)
+
+
+def evenly_spaced(lengths: np.ndarray, size: int) -> np.ndarray:
+    """(B, size) indices from the first step to the last, evenly spaced, rounded."""
+    lengths = np.asarray(lengths)
+    return np.rint(np.linspace(0.0, 1.0, size)[None, :] * (lengths[:, None] - 1)).astype(np.int64)
