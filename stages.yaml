@@ -505,7 +505,12 @@ presets:
         demo_embedding: temporal_conv
         trial_embedding: temporal_conv
         use_trial_success: true
+    # 5 runs of Algorithm 2 per task and seed, each in layouts of its own (the paper: 1): a
+    # success is a coin flip per episode, and on this preset's meta-test the paired WTL - MIL
+    # cells vary like coin flips alone, so repeats narrow the interval as seeds would, at
+    # the rollouts' cost only (docs/vision.md)
     gripper_rollouts: &keypoint_rollouts
+      repeats: 5
       batch_envs: 40
       curve_tasks: 8
       deps: {demos: gripper_keypoint_demos, mil_maml: null, wtl_trial: gripper_wtl_trial_of_mil}

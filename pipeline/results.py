@@ -65,8 +65,10 @@ def format_table(results: dict) -> str:
         metric = first["metric"]
         group_key = next((k for k in first if k.startswith("per_") and k != "per_seed"), None)
         groups = sorted(first.get(group_key, {})) if group_key else []
+        repeats = first.get("repeats", 1)  # Algorithm 2's runs per task and seed
         lines.append(
             f"{suite}: {metric} (mean, 95% CI: bootstrap over tasks x seeds)"
+            + (f"; {repeats} episodes per task and seed" if repeats > 1 else "")
             + (f"; then per {group_key[4:]}" if groups else "")
         )
         head = f"  {'method':<22}{'mean':>9}  {'95% CI':<18}{'tasks':>6}{'seeds':>6}"

@@ -15,7 +15,8 @@ ROLLOUT_COLUMNS = ("task_id", "method", "policy_seed", "snapshot_step")  # what 
 
 
 class Grids:
-    """Per method, the metric of its final episodes as a (task, seed) grid."""
+    """Per method, the metric of its final episodes as a (task, seed) grid; where Algorithm 2
+    ran several times per task and seed (the rollouts' ``repeats``), a cell is their mean."""
 
     def __init__(self, bank: EpisodeBank, suite: Suite):
         self.metric = suite.metric
@@ -42,15 +43,29 @@ class Grids:
         rows = self.episodes(method, step)
         tasks = sorted({int(t) for t in self.columns["task_id"][rows]})
         seeds = sorted({int(s) for s in self.columns["policy_seed"][rows]})
-        out = np.full((len(tasks), len(seeds)), np.nan)
         t_index = {t: i for i, t in enumerate(tasks)}
         s_index = {s: j for j, s in enumerate(seeds)}
-        for row in rows:
-            i = t_index[int(self.columns["task_id"][row])]
-            out[i, s_index[int(self.columns["policy_seed"][row])]] = of[row]
-        if np.isnan(out).any():
+        cells = (
+            [t_index[int(t)] for t in self.columns["task_id"][rows]],
+            [s_index[int(s)] for s in self.columns["policy_seed"][rows]],
+        )
+        total, count = np.zeros((2, len(tasks), len(seeds)))
+        np.add.at(total, cells, of[rows])
+        np.add.at(count, cells, 1)
+        if (count == 0).any():
             raise ValueError(f"{method}: not every task has an episode of every seed")
-        return out, tasks, seeds
+        if (count != count.flat[0]).any():  # a mean of unequal repeats would weight cells
+            raise ValueError(
+                f"{method}: tasks and seeds have unequal numbers of episodes "
+                f"({int(count.min())} to {int(count.max())})"
+            )
+        return total / count, tasks, seeds
+
+    def repeats(self, method: str, step: int = FINAL) -> int:
+        """Episodes per (task, seed) cell of ``method``'s grid at ``step``."""
+        c, rows = self.columns, self.episodes(method, step)
+        cells = set(zip(c["task_id"][rows].tolist(), c["policy_seed"][rows].tolist(), strict=True))
+        return len(rows) // max(len(cells), 1)
 
     def steps(self, method: str) -> list[int]:
         rows = self.columns["method"] == self._code[method]
@@ -61,17 +76,19 @@ def method_rows(grids: Grids, group_name: str, replicates: int, rng) -> dict:
     table = {}
     for name in grids.methods:
         values, tasks, seeds = grids.grid(name)
+        repeats = grids.repeats(name)
         groups = np.array([grids.groups[t] for t in tasks])
         table[name] = {
             "metric": grids.metric,
-            **interval(values, grids.metric, replicates, rng),
+            **interval(values, grids.metric, replicates, rng, repeats),
             "n_tasks": len(tasks),
             "n_seeds": len(seeds),
+            "repeats": repeats,
             "per_seed": {str(s): float(values[:, j].mean()) for j, s in enumerate(seeds)},
             "success_rate": float(grids.grid(name, of=grids.success)[0].mean()),
             f"per_{group_name}": {
                 g: {
-                    **interval(values[groups == g], grids.metric, replicates, rng),
+                    **interval(values[groups == g], grids.metric, replicates, rng, repeats),
                     "n_tasks": int((groups == g).sum()),
                     "n_seeds": len(seeds),
                 }

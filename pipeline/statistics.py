@@ -1,13 +1,13 @@
 """Intervals for meta-test results: a bootstrap over tasks and training seeds, paired
 differences, and success-rate intervals that do not collapse at 0 or 1.
 
-Results are a grid ``values[task, seed]``: every training seed's policy meets every task, so
-the two sources of randomness (which tasks were drawn, which training runs) are crossed, not
-nested. A bootstrap replicate draws tasks with replacement and, independently, seeds with
-replacement, and averages the resampled grid (Owen's "pigeonhole" bootstrap, Ann. Appl. Stat.
-2007; mildly conservative). Each seed is a whole independent run of its method's chain (for
-WTL: pi_I's training, its trial dataset, pi_II's training), so the seed level also carries
-the randomness of the trial dataset.
+Results are a grid ``values[task, seed]`` (a cell: the mean of its ``repeats`` episodes):
+every training seed's policy meets every task, so the two sources of randomness (which tasks
+were drawn, which training runs) are crossed, not nested. A bootstrap replicate draws tasks
+with replacement and, independently, seeds with replacement, and averages the resampled grid
+(Owen's "pigeonhole" bootstrap, Ann. Appl. Stat. 2007; mildly conservative). Each seed is a
+whole independent run of its method's chain (for WTL: pi_I's training, its trial dataset,
+pi_II's training), so the seed level also carries the randomness of the trial dataset.
 
 - Returns (the reacher): the percentile interval of the replicates.
 - Success rates: the Wilson score interval at the effective sample size the bootstrap gives,
@@ -52,9 +52,14 @@ def wilson_interval(p: float, n: float, z: float = Z95) -> tuple[float, float]:
 
 
 def interval(
-    values: np.ndarray, metric: str, replicates: int, rng: np.random.Generator
+    values: np.ndarray,
+    metric: str,
+    replicates: int,
+    rng: np.random.Generator,
+    repeats: int = 1,
 ) -> dict[str, Any]:
-    """Mean and 95% interval of ``values[task, seed]`` (see the module docstring)."""
+    """Mean and 95% interval of ``values[task, seed]``, each cell the mean of ``repeats``
+    episodes (see the module docstring)."""
     values = _grid(values)
     mean = float(values.mean())
     means = bootstrap_means(values, replicates, rng)
@@ -64,7 +69,7 @@ def interval(
         variance = float(means.var())
         n_eff = float(values.shape[0])
         if variance > 0 and 0 < mean < 1:
-            n_eff = min(mean * (1 - mean) / variance, float(values.size))
+            n_eff = min(mean * (1 - mean) / variance, float(values.size * repeats))
         out["ci95"] = list(wilson_interval(mean, n_eff))
         out["n_eff"] = n_eff
     return out

@@ -43,6 +43,7 @@ EPISODE_COLUMNS = (
     "outcome",
     "cond_episode_index",
     "trial_episode_index",
+    "repeat_index",
     "family",
     "task_type",
 )
@@ -332,6 +333,12 @@ def trial_pairs(view: DatasetView) -> list[tuple[int, int]]:
     return pairs
 
 
+def repeat_of(view: DatasetView, episode: int) -> int:
+    """Which run of Algorithm 2 on its task and seed an evaluation episode is (datasets from
+    before ``repeats``: 0)."""
+    return int(view.value("repeat_index", episode)) if view.has("repeat_index") else 0
+
+
 def task_recording(view: DatasetView, task_id: int, rec, seed: int | None = None) -> None:
     import rerun as rr
     import rerun.blueprint as rrb
@@ -353,7 +360,8 @@ def task_recording(view: DatasetView, task_id: int, rec, seed: int | None = None
     task = view.tasks[task_id]
     summary = (
         f"## task {task_id}: {task.description}\n\ngroup: {view.suite.group_of(task.facts)}; "
-        f"policy seed {int(view.value('policy_seed', retrial))}\n\n"
+        f"policy seed {int(view.value('policy_seed', retrial))}, "
+        f"repeat {repeat_of(view, retrial)}\n\n"
         f"| phase | outcome |\n|---|---|\n| trial (pi_I) | {view.label(trial)} |\n"
         f"| re-trial (pi_II) | {view.label(retrial)} |"
     )
@@ -469,14 +477,14 @@ def _cell_listing(view: DatasetView, a: str, b: str, pairs: list, shown: int) ->
     listing = [
         f"## trial {a}, re-trial {b}: {len(pairs)} pairs"
         + (f" (the first {shown} shown)" if shown < len(pairs) else ""),
-        "| task | group | seed |",
-        "|---|---|---|",
+        "| task | group | seed | repeat |",
+        "|---|---|---|---|",
     ]
     for _trial, retrial in pairs:
         task = view.tasks[int(view.value("task_id", retrial))]
         listing.append(
             f"| {task.task_id} | {view.suite.group_of(task.facts)} | "
-            f"{int(view.value('policy_seed', retrial))} |"
+            f"{int(view.value('policy_seed', retrial))} | {repeat_of(view, retrial)} |"
         )
     return "\n".join(listing)
 
@@ -511,8 +519,10 @@ def matrix_recording(view: DatasetView, rec, episodes_per_cell: int = 8) -> np.n
         players = []
         for trial, retrial in shown:
             task_id = int(view.value("task_id", retrial))
-            seed = int(view.value("policy_seed", retrial))
-            base = f"{cell_path(a, b)}/task_{task_id}_seed_{seed}/"
+            seed, repeat = int(view.value("policy_seed", retrial)), repeat_of(view, retrial)
+            # one entity per pair: a task and seed meets a cell once per repeat
+            base = f"{cell_path(a, b)}/task_{task_id}_seed_{seed}"
+            base += f"_repeat_{repeat}/" if repeat else "/"
             log_episode(rec, view, trial, base + "trial/", pictures_only=True)
             log_episode(rec, view, retrial, base + "retrial/", pictures_only=True)
             players.append(

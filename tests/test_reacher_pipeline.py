@@ -188,3 +188,76 @@ def test_rescoring_the_same_rollouts_gives_the_same_results(smoke_pipeline, tmp_
     assert [line.split()[1] for line in ran if line.startswith("[run]")] == ["reacher_eval"]
     assert again["reacher_eval"].name == paths["reacher_eval"].name
     assert (again["reacher_eval"] / "meta" / RESULTS_FILE).read_bytes() == before
+
+
+def test_repeated_rollouts_run_algorithm_2_again_in_layouts_of_their_own(smoke_pipeline, tmp_path):
+    """``repeats`` 2: every task and seed twice, the first run the stage's own episodes, the
+    second in other layouts; each re-trial after its own repeat's trial; a result cell the
+    mean of its two episodes."""
+    import dataclasses
+
+    from pipeline.registry import get_stage
+    from pipeline.runner import StageContext
+    from pipeline.scoring import Grids
+    from pipeline.suites import get_suite
+
+    config, _, paths = smoke_pipeline
+    spec = config.stages["reacher_rollouts"]
+    registered = get_stage(spec.fn)
+    params = dataclasses.replace(registered.params_type(**spec.params), repeats=2)
+    inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
+    out = tmp_path / "rollouts"
+    out.mkdir()
+    lineage = read_lineage(paths["reacher_rollouts"])
+    registered.fn(params, StageContext("reacher_rollouts", "again", out, inputs, lineage, True, 1))
+
+    keys = ("method", "policy_seed", "task_id", "snapshot_step", "trial_episode_index")
+    once = load_episode_bank(paths["reacher_rollouts"], keys)
+    twice = load_episode_bank(out, (*keys, "repeat_index"))
+    final = np.flatnonzero(twice.columns["snapshot_step"] == -1)
+    repeat = twice.columns["repeat_index"][final]
+    assert np.bincount(repeat).tolist() == [int((once.columns["snapshot_step"] == -1).sum())] * 2
+
+    def returns_of(bank, rows):
+        c = bank.columns
+        return {
+            (int(c["method"][e]), int(c["policy_seed"][e]), int(c["task_id"][e])): bank.returns[e]
+            for e in rows
+        }
+
+    first = returns_of(twice, final[repeat == 0])
+    assert first == returns_of(once, np.flatnonzero(once.columns["snapshot_step"] == -1))
+    second = returns_of(twice, final[repeat == 1])
+    assert first.keys() == second.keys()
+    assert np.mean([first[k] != second[k] for k in first]) > 0.5  # other targets, other returns
+    retrials = final[twice.columns["trial_episode_index"][final] >= 0]
+    trials = twice.columns["trial_episode_index"][retrials]
+    np.testing.assert_array_equal(
+        twice.columns["repeat_index"][trials], twice.columns["repeat_index"][retrials]
+    )
+    task_id = twice.columns["task_id"]
+    np.testing.assert_array_equal(task_id[trials], task_id[retrials])
+
+    grids = Grids(twice, get_suite(twice.header["env_id"]))
+    values, tasks, seeds = grids.grid("wtl")
+    assert grids.repeats("wtl") == 2
+    code = grids._code["wtl"]
+    expected = [
+        [np.mean([second[(code, s, t)], first[(code, s, t)]]) for s in seeds] for t in tasks
+    ]
+    np.testing.assert_allclose(values, expected)
+
+    # the viewer plays every shown pair of a cell, the two repeats of a task and seed apart
+    from rerun.experimental import RrdReader
+
+    from pipeline.viz import DatasetView, outcome_matrix, write_summary_recording
+
+    write_summary_recording(DatasetView.open(out), tmp_path / "m.rrd")
+    players = {
+        chunk.entity_path.split("/trial/")[0]
+        for chunk in RrdReader(tmp_path / "m.rrd").stream()
+        if chunk.entity_path.startswith("/cells/") and "/trial/" in chunk.entity_path
+    }
+    _, _, cells = outcome_matrix(DatasetView.open(out))
+    assert len(players) == sum(min(len(pairs), 8) for pairs in cells.values())
+    assert any(p.endswith("_repeat_1") for p in players)

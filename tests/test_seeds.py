@@ -55,3 +55,18 @@ def test_protocol_and_curve_seeds_are_disjoint_from_each_other():
     assert len(set(resets)) == len(resets)
     # pi_I's sampling differs per policy seed and snapshot
     assert protocol_seeds(0, tasks, 1).actions != final.actions != curve.actions
+
+
+def test_repeated_meta_test_runs_have_seeds_of_their_own():
+    """A rollouts stage's ``repeats``: repeat 0 is the protocol's seeds; no two repeats, nor a
+    repeat and the learning curve, share a reset seed."""
+    from pipeline.stages.meta_test_rollouts import repeat_seeds
+
+    tasks = range(40)
+    runs = [repeat_seeds(0, tasks, 0, r) for r in range(4)]
+    assert runs[0] == protocol_seeds(0, tasks)
+    curve = protocol_seeds(0, tasks, snapshot_step=100)
+    resets = [s for run in runs for s in run.final + run.trial] + curve.final + curve.trial
+    assert len(set(resets)) == len(resets)
+    assert len({run.actions for run in runs}) == len(runs)
+    assert len({s for run in runs for s in run.expert_style}) == 4 * len(tasks)

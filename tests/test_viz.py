@@ -213,6 +213,7 @@ def test_matrix_uses_the_gripper_outcome_labels(tmp_path):
                 "snapshot_step": -1,
                 "cond_episode_index": 0,
                 "trial_episode_index": record.episodes[0] if name == "wtl" else -1,
+                "repeat_index": 0,
             }
             record.episodes.append(writer.num_episodes)
             columns = {k: np.full((n, 1), v, dtype=np.int64) for k, v in extra.items()}

@@ -2,6 +2,11 @@
 and the scripted expert on the held-out tasks, and of each training snapshot on the
 learning-curve tasks, as one LeRobot dataset. Nothing is scored here (``score_meta_test``
 computes the results from this dataset), so rescoring or replotting re-runs no episode.
+
+``repeats`` > 1 runs Algorithm 2 that many times per task and training seed, each repeat in
+layouts of its own (the same conditioning demo): the paper scores one episode per task and
+run, and a success is a coin flip per episode, so repeats narrow the intervals without
+training more seeds.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import (
     Demos,
     MetaTestResult,
+    ProtocolSeeds,
     demos_of,
     pad_episodes,
     protocol_seeds,
@@ -28,6 +34,7 @@ from pipeline.meta_test import (
 from pipeline.methods import PHASES, POLICY_METHODS, code_labels, method
 from pipeline.registry import stage
 from pipeline.rollout import Episode
+from pipeline.seeds import small_seed, stream_seed
 from pipeline.suites import get_suite
 from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
 from pipeline.typecheck import Count, Device, Positive
@@ -48,6 +55,7 @@ ROLLOUT_FEATURES = {
         ("snapshot_step", "int64"),
         ("cond_episode_index", "int64"),
         ("trial_episode_index", "int64"),
+        ("repeat_index", "int64"),
         ("episode_return", "float32"),
     ]
 }
@@ -60,6 +68,8 @@ ROLLOUT_DOCS = {
     "cond_episode_index": "the demonstration (episode of the demos dataset) conditioned on",
     "trial_episode_index": "for re-trials: the episode of this dataset that was the trial "
     "(-1: none)",
+    "repeat_index": "which run of Algorithm 2 on this task and seed (each in layouts of its "
+    "own; the learning curve's: 0)",
     "episode_return": "the whole episode's return",
 }
 
@@ -68,6 +78,7 @@ ROLLOUT_DOCS = {
 class RolloutsParams:
     split: Split = "meta_test"
     n_tasks: Count = 0  # 0: every task of the split
+    repeats: Positive = 1  # runs of Algorithm 2 per task and training seed (the paper: 1)
     curve_tasks: Count = 50  # tasks per learning-curve point (the paper: 50)
     batch_envs: Positive = 200
     device: Device = "auto"  # auto: the GPU when present
@@ -122,10 +133,29 @@ class Run:
     episodes: list[Episode]
     demos: Demos
     trial_step: int = FINAL  # re-trials: the step of the trial policy's run they re-try after
+    repeat: int = 0  # which run of Algorithm 2 on these tasks
 
 
-def result_runs(seed: int, result: MetaTestResult, demos: Demos) -> list[Run]:
-    return [Run(seed, name, FINAL, episodes, demos) for name, episodes in result.episodes.items()]
+def result_runs(seed: int, result: MetaTestResult, demos: Demos, repeat: int = 0) -> list[Run]:
+    return [
+        Run(seed, name, FINAL, episodes, demos, repeat=repeat)
+        for name, episodes in result.episodes.items()
+    ]
+
+
+def repeat_seeds(seed: int, task_ids, policy_seed: int, repeat: int) -> ProtocolSeeds:
+    """Algorithm 2's seeds for the ``repeat``-th run on each task: repeat 0's are
+    ``protocol_seeds``'s; a later repeat's keys carry the repeat, one key longer, so no two
+    repeats (nor any other stream's keys) share a seed (``pipeline.seeds`` is one-to-one)."""
+    if repeat == 0:
+        return protocol_seeds(seed, task_ids, policy_seed)
+    tasks = [int(t) for t in task_ids]
+    return ProtocolSeeds(
+        [stream_seed("meta_test_final", seed, t, repeat) for t in tasks],
+        [stream_seed("meta_test_trial", seed, t, repeat) for t in tasks],
+        [stream_seed("meta_test_style", seed, t, repeat) for t in tasks],
+        small_seed("meta_test_actions", seed, policy_seed, repeat),
+    )
 
 
 def curve_runs(suite, envs, inputs, methods, demos: Demos, seeds, params) -> list[Run]:
@@ -196,20 +226,21 @@ def _seed_runs(
     if own:
         setting = _setting(params, inputs, vision=False)  # split only without camera views
     try:
-        demos = setting.demos
-        result = run_meta_test(
-            setting.suite,
-            setting.envs,
-            demos,
-            finals,
-            protocol_seeds(params.seed, demos.task_ids, seed),
-            include_expert=with_expert,
-            on_batch=progress,
-        )
-        runs = (
-            [Run(-1, "expert", FINAL, result.episodes.pop("expert"), demos)] if with_expert else []
-        )
-        runs += result_runs(seed, result, demos)
+        demos, runs = setting.demos, []
+        for repeat in range(params.repeats):
+            result = run_meta_test(
+                setting.suite,
+                setting.envs,
+                demos,
+                finals,
+                repeat_seeds(params.seed, demos.task_ids, seed, repeat),
+                include_expert=with_expert,
+                on_batch=progress,
+            )
+            if with_expert:
+                expert = result.episodes.pop("expert")
+                runs.append(Run(-1, "expert", FINAL, expert, demos, repeat=repeat))
+            runs += result_runs(seed, result, demos, repeat)
         curves = curve_runs(setting.suite, setting.envs, inputs, methods, demos, [seed], params)
     finally:
         if own:
@@ -240,8 +271,11 @@ def meta_test_rollouts(params: RolloutsParams, ctx) -> None:
     seeds = common_seeds(ctx.inputs, methods)
     setting = _setting(params, ctx.inputs, _uses_images(ctx.inputs, methods))
     demos = setting.demos
-    bar = ctx.progress(len(demos) * (1 + len(methods) * len(seeds)), "meta-test", unit="ep")
-    episodes_per_seed = len(demos) * (1 + len(methods))
+    repeats = params.repeats
+    bar = ctx.progress(
+        len(demos) * repeats * (1 + len(methods) * len(seeds)), "meta-test", unit="ep"
+    )
+    episodes_per_seed = len(demos) * repeats * (1 + len(methods))
     split = (
         not setting.vision  # camera episodes: too big to send between processes
         and ctx.processes > 1
@@ -258,10 +292,10 @@ def meta_test_rollouts(params: RolloutsParams, ctx) -> None:
         setting.envs.close()
     runs = [run for finals, _ in pieces for run in finals]  # the expert, then seed by seed
     runs += [run for _, curves in pieces for run in curves]
-    write_rollouts(ctx, setting, runs, params.split)
+    write_rollouts(ctx, setting, runs, params.split, repeats)
 
 
-def write_rollouts(ctx, setting: _Setting, runs: list[Run], split) -> None:
+def write_rollouts(ctx, setting: _Setting, runs: list[Run], split, repeats: int = 1) -> None:
     """Every run's episodes, trials before the re-trials that used them."""
     suite, bank, demos, vision = setting.suite, setting.bank, setting.demos, setting.vision
     keypoints = setting.keypoints
@@ -272,15 +306,16 @@ def write_rollouts(ctx, setting: _Setting, runs: list[Run], split) -> None:
         int(t): TaskRecord(int(t), split, f, descriptions[int(t)])
         for t, f in zip(demos.task_ids, demos.facts, strict=True)
     }
-    trial_index: dict[tuple[int, int, int], int] = {}  # (seed, step, task) -> trial episode
+    # (seed, step, repeat, task) -> trial episode
+    trial_index: dict[tuple[int, int, int, int], int] = {}
     for run in runs:
         for i, episode in enumerate(run.episodes):
             task_id = int(run.demos.task_ids[i])
             trial = -1
             if run.method == "wtl_trial":
-                trial_index[(run.seed, run.step, task_id)] = writer.num_episodes
+                trial_index[(run.seed, run.step, run.repeat, task_id)] = writer.num_episodes
             elif run.method == "wtl":
-                trial = trial_index[(run.seed, run.trial_step, task_id)]
+                trial = trial_index[(run.seed, run.trial_step, run.repeat, task_id)]
             n = episode.length
             extra = {
                 "method": method(run.method).code,
@@ -289,6 +324,7 @@ def write_rollouts(ctx, setting: _Setting, runs: list[Run], split) -> None:
                 "snapshot_step": run.step,
                 "cond_episode_index": int(run.demos.source_episodes[i]),
                 "trial_episode_index": trial,
+                "repeat_index": run.repeat,
             }
             episode, keypoint_column = keypoints.split(episode)
             frames = suite.episode_frames(
@@ -312,7 +348,8 @@ def write_rollouts(ctx, setting: _Setting, runs: list[Run], split) -> None:
         title=f"Watch-Try-Learn meta-test rollouts ({suite.env_id})",
         description=(
             f"Every episode of the meta-test protocol (paper Algorithm 2) on {len(demos)} "
-            f"held-out {split} tasks, for every training seed: for each task one "
+            f"held-out {split} tasks, for every training seed, {repeats} time(s) per task "
+            "(`repeat_index`, each in layouts of its own): for each task one "
             "demonstration, WTL's trial with pi_I (phase `trial`), its re-trial with pi_II "
             "(phase `retrial`), and one episode each of BC, MIL and the scripted expert "
             "(`snapshot_step` -1); and every training snapshot's episodes on the "
