@@ -506,9 +506,9 @@ presets:
         trial_embedding: temporal_conv
         use_trial_success: true
     # 5 runs of Algorithm 2 per task and seed, each in layouts of its own (the paper: 1): a
-    # success is a coin flip per episode, and on this preset's meta-test the paired WTL - MIL
-    # cells vary like coin flips alone, so repeats narrow the interval as seeds would, at
-    # the rollouts' cost only (docs/vision.md)
+    # success is a coin flip per episode, and in the 4-seed run the per-seed WTL - MIL means
+    # spread less than coin flips alone would, so repeats shrink most of the interval, at
+    # the rollouts' cost only (docs/protocol.md)
     gripper_rollouts: &keypoint_rollouts
       repeats: 5
       batch_envs: 40
