@@ -516,11 +516,11 @@ presets:
   vision_cpu_seeds4:
     gripper_demos: *camera_demos
     gripper_keypoint_encoder: *vision_cpu_encoder
-    gripper_bc: &keypoint_train_seeds4 {<<: *keypoint_train, seeds: [0, 1, 2, 3]}
-    gripper_mil: {<<: *keypoint_mil, seeds: [0, 1, 2, 3]}
-    gripper_wtl_trial: {<<: *keypoint_wtl_trial, seeds: [0, 1, 2, 3]}
+    gripper_bc: {<<: *keypoint_train, seeds: &four_seeds [0, 1, 2, 3]}
+    gripper_mil: {<<: *keypoint_mil, seeds: *four_seeds}
+    gripper_wtl_trial: {<<: *keypoint_wtl_trial, seeds: *four_seeds}
     gripper_trials: *keypoint_trials
-    gripper_wtl: {<<: *keypoint_wtl, seeds: [0, 1, 2, 3]}
+    gripper_wtl: {<<: *keypoint_wtl, seeds: *four_seeds}
     gripper_rollouts: *keypoint_rollouts
   # the paper's vision scale (appendix C.2: 60k steps, batch 8 tasks, 5 seeds); for a GPU
   vision_paper:
