@@ -1,9 +1,15 @@
+from __future__ import annotations
+
 import os
 import socket
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
+
+if TYPE_CHECKING:
+    from pipeline.runner import StageContext
 
 ROOT = Path(__file__).resolve().parents[1]
 # the environment pytest started with, as a user's shell has it: what a `wtl` subprocess of a
@@ -105,10 +111,11 @@ def camera_demos(tmp_path_factory):
     return config, folder / "out", made["gripper_demos"], scheduling
 
 
-def remake_stage(smoke_pipeline, name: str, output: Path, processes: int = 2) -> dict:
-    """Run the smoke pipeline's stage ``name`` again into ``output`` with ``processes`` (so
-    its pieces may go to processes of their own), check it made the files the pipeline's
-    run made (but the card, which names the version), and return its timings."""
+def run_stage_again(
+    smoke_pipeline, name: str, output: Path, processes: int = 2, **params
+) -> StageContext:
+    """Run the smoke pipeline's stage ``name`` again into ``output`` (made here) on its
+    inputs, with its params but for ``params``; return the stage's context."""
     from pipeline.lineage import read_lineage
     from pipeline.registry import get_stage
     from pipeline.runner import StageContext
@@ -119,7 +126,16 @@ def remake_stage(smoke_pipeline, name: str, output: Path, processes: int = 2) ->
     inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
     output.mkdir()
     ctx = StageContext(name, "again", output, inputs, read_lineage(paths[name]), True, processes)
-    registered.fn(registered.params_type(**spec.params), ctx)
+    registered.fn(registered.params_type(**{**spec.params, **params}), ctx)
+    return ctx
+
+
+def remake_stage(smoke_pipeline, name: str, output: Path, processes: int = 2) -> dict:
+    """Run the smoke pipeline's stage ``name`` again into ``output`` with ``processes`` (so
+    its pieces may go to processes of their own), check it made the files the pipeline's
+    run made (but the card, which names the version), and return its timings."""
+    _, _, paths = smoke_pipeline
+    ctx = run_stage_again(smoke_pipeline, name, output, processes)
     made = [p.relative_to(output) for p in output.rglob("*") if p.is_file()]
     differ = [f for f in made if (output / f).read_bytes() != (paths[name] / f).read_bytes()]
     assert made and set(map(str, differ)) <= {"README.md", "meta/wtl_card.json"}, (name, differ)

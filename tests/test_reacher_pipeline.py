@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import remake_stage
+from conftest import remake_stage, run_stage_again
 
 from pipeline.cli import main
 from pipeline.episode_bank import load_episode_bank
@@ -194,22 +194,13 @@ def test_repeated_rollouts_run_algorithm_2_again_in_layouts_of_their_own(smoke_p
     """``repeats`` 2: every task and seed twice, the first run the stage's own episodes, the
     second in other layouts; each re-trial after its own repeat's trial; a result cell the
     mean of its two episodes."""
-    import dataclasses
-
-    from pipeline.registry import get_stage
-    from pipeline.runner import StageContext
+    from pipeline.methods import method
     from pipeline.scoring import Grids
     from pipeline.suites import get_suite
 
-    config, _, paths = smoke_pipeline
-    spec = config.stages["reacher_rollouts"]
-    registered = get_stage(spec.fn)
-    params = dataclasses.replace(registered.params_type(**spec.params), repeats=2)
-    inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
+    _, _, paths = smoke_pipeline
     out = tmp_path / "rollouts"
-    out.mkdir()
-    lineage = read_lineage(paths["reacher_rollouts"])
-    registered.fn(params, StageContext("reacher_rollouts", "again", out, inputs, lineage, True, 1))
+    run_stage_again(smoke_pipeline, "reacher_rollouts", out, processes=1, repeats=2)
 
     keys = ("method", "policy_seed", "task_id", "snapshot_step", "trial_episode_index")
     once = load_episode_bank(paths["reacher_rollouts"], keys)
@@ -241,7 +232,7 @@ def test_repeated_rollouts_run_algorithm_2_again_in_layouts_of_their_own(smoke_p
     grids = Grids(twice, get_suite(twice.header["env_id"]))
     values, tasks, seeds = grids.grid("wtl")
     assert grids.repeats("wtl") == 2
-    code = grids._code["wtl"]
+    code = method("wtl").code
     expected = [
         [np.mean([second[(code, s, t)], first[(code, s, t)]]) for s in seeds] for t in tasks
     ]
