@@ -104,9 +104,8 @@ def variant_spec(
         raise SystemExit(f"--target: no stage named {target!r}")
     wiring = presets.get(preset) or {}
 
-    def deps_of(name: str) -> dict[str, str]:
-        deps = {**(stages[name].get("deps") or {}), **((wiring.get(name) or {}).get("deps") or {})}
-        return {role: up for role, up in deps.items() if up is not None}
+    def preset_deps_of(name: str) -> dict[str, str | None]:
+        return {**(stages[name].get("deps") or {}), **((wiring.get(name) or {}).get("deps") or {})}
 
     rollouts = stages[target]["deps"]["rollouts"]
     scores = []
@@ -115,6 +114,22 @@ def variant_spec(
         if unknown:
             raise SystemExit(f"variant {variant.name!r}: no stage named {', '.join(unknown)}")
         suffix = "__" + variant.name
+        # ``stage.deps.role=upstream`` rebinds an input; every other override is a param
+        overrides = {
+            n: {k: v for k, v in o.items() if k != "deps"} for n, o in variant.overrides.items()
+        }
+        rebound = {n: o["deps"] for n, o in variant.overrides.items() if "deps" in o}
+        for name, roles in rebound.items():
+            if not isinstance(roles, dict):
+                raise SystemExit(f"variant {variant.name!r}: {name}.deps: expected role=stage")
+            missing = sorted({u for u in roles.values() if u is not None} - set(stages))
+            if missing:
+                raise SystemExit(f"variant {variant.name!r}: {name}.deps: no stage named {missing}")
+
+        def deps_of(name: str, rebound=rebound) -> dict[str, str]:  # the variant's wiring
+            deps = {**preset_deps_of(name), **rebound.get(name, {})}
+            return {role: up for role, up in deps.items() if up is not None}
+
         deps = deps_of(rollouts)
         if variant.methods is not None:
             wanted = set(variant.methods) | {method(m).needs for m in variant.methods} - {None}
@@ -122,7 +137,7 @@ def variant_spec(
         renamed: dict[str, str] = {}
         for name in _closure(stages, deps_of, list(deps.values())):  # in dependency order
             upstream = deps_of(name).values()
-            if name in variant.overrides or renamed.keys() & set(upstream):
+            if name in overrides or name in rebound or renamed.keys() & set(upstream):
                 renamed[name] = name + suffix
         copies = {rollouts: (rollouts + suffix, deps), target: (target + suffix, None)}
         copies.update({name: (new, None) for name, new in renamed.items()})
@@ -132,7 +147,7 @@ def variant_spec(
             stage["deps"] = {r: renamed.get(d, d) for r, d in stage_deps.items()}
             if name == target:
                 stage["deps"] = {"rollouts": rollouts + suffix}
-            stage["params"] = _merge(stage.get("params") or {}, variant.overrides.get(name, {}))
+            stage["params"] = _merge(stage.get("params") or {}, overrides.get(name, {}))
             if name == rollouts:
                 stage["params"]["split"] = "meta_val"
             if name == target:
@@ -144,11 +159,11 @@ def variant_spec(
                     if "deps" in entry:  # the preset's wiring, onto the variant's copies
                         entry["deps"] = {
                             r: renamed.get(u, u)
-                            for r, u in entry["deps"].items()
+                            for r, u in {**entry["deps"], **rebound.get(name, {})}.items()
                             if name != rollouts or r in deps  # keep the variant's binding
                         }
                     # a preset's params override the stage's: the variant's must win over both
-                    entries[new] = _merge(entry, variant.overrides.get(name, {}))
+                    entries[new] = _merge(entry, overrides.get(name, {}))
         scores.append(target + suffix)
     return spec, scores
 

@@ -68,18 +68,28 @@ class ProtocolSeeds:
 
 
 def protocol_seeds(
-    seed: int, task_ids: Sequence[int], policy_seed: int = 0, snapshot_step: int | None = None
+    seed: int,
+    task_ids: Sequence[int],
+    policy_seed: int = 0,
+    snapshot_step: int | None = None,
+    repeat: int = 0,
 ) -> ProtocolSeeds:
     """The meta-test's seed streams, or the learning curve's (``snapshot_step`` given):
-    disjoint from each other and from every demonstration's and trial's (pipeline.seeds)."""
+    disjoint from each other and from every demonstration's and trial's (pipeline.seeds).
+    ``repeat`` r > 0: the r-th further run of Algorithm 2 on each task; its keys carry r, one
+    key longer than repeat 0's, so no two repeats share a seed (``stream_seed`` is
+    one-to-one)."""
     tasks = [int(t) for t in task_ids]
     if snapshot_step is None:
+        more = (repeat,) if repeat else ()
         return ProtocolSeeds(
-            [stream_seed("meta_test_final", seed, t) for t in tasks],
-            [stream_seed("meta_test_trial", seed, t) for t in tasks],
-            [stream_seed("meta_test_style", seed, t) for t in tasks],
-            small_seed("meta_test_actions", seed, policy_seed),
+            [stream_seed("meta_test_final", seed, t, *more) for t in tasks],
+            [stream_seed("meta_test_trial", seed, t, *more) for t in tasks],
+            [stream_seed("meta_test_style", seed, t, *more) for t in tasks],
+            small_seed("meta_test_actions", seed, policy_seed, *more),
         )
+    if repeat:
+        raise ValueError("protocol_seeds: the learning curve is run once (repeat 0)")
     return ProtocolSeeds(
         [stream_seed("curve_final", seed, t) for t in tasks],
         [stream_seed("curve_trial", seed, t) for t in tasks],

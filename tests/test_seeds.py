@@ -60,10 +60,8 @@ def test_protocol_and_curve_seeds_are_disjoint_from_each_other():
 def test_repeated_meta_test_runs_have_seeds_of_their_own():
     """A rollouts stage's ``repeats``: repeat 0 is the protocol's seeds; no two repeats, nor a
     repeat and the learning curve, share a reset seed."""
-    from pipeline.stages.meta_test_rollouts import repeat_seeds
-
     tasks = range(40)
-    runs = [repeat_seeds(0, tasks, 0, r) for r in range(4)]
+    runs = [protocol_seeds(0, tasks, 0, repeat=r) for r in range(4)]
     assert runs[0] == protocol_seeds(0, tasks)
     curve = protocol_seeds(0, tasks, snapshot_step=100)
     resets = [s for run in runs for s in run.final + run.trial] + curve.final + curve.trial

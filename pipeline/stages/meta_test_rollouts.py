@@ -25,7 +25,6 @@ from pipeline.lerobot_io import constant_column, episode_writer
 from pipeline.meta_test import (
     Demos,
     MetaTestResult,
-    ProtocolSeeds,
     demos_of,
     pad_episodes,
     protocol_seeds,
@@ -34,7 +33,6 @@ from pipeline.meta_test import (
 from pipeline.methods import PHASES, POLICY_METHODS, code_labels, method
 from pipeline.registry import stage
 from pipeline.rollout import Episode
-from pipeline.seeds import small_seed, stream_seed
 from pipeline.suites import get_suite
 from pipeline.tasks import Split, TaskRecord, split_ranges, write_tasks
 from pipeline.typecheck import Count, Device, Positive
@@ -143,21 +141,6 @@ def result_runs(seed: int, result: MetaTestResult, demos: Demos, repeat: int = 0
     ]
 
 
-def repeat_seeds(seed: int, task_ids, policy_seed: int, repeat: int) -> ProtocolSeeds:
-    """Algorithm 2's seeds for the ``repeat``-th run on each task: repeat 0's are
-    ``protocol_seeds``'s; a later repeat's keys carry the repeat, one key longer, so no two
-    repeats (nor any other stream's keys) share a seed (``pipeline.seeds`` is one-to-one)."""
-    if repeat == 0:
-        return protocol_seeds(seed, task_ids, policy_seed)
-    tasks = [int(t) for t in task_ids]
-    return ProtocolSeeds(
-        [stream_seed("meta_test_final", seed, t, repeat) for t in tasks],
-        [stream_seed("meta_test_trial", seed, t, repeat) for t in tasks],
-        [stream_seed("meta_test_style", seed, t, repeat) for t in tasks],
-        small_seed("meta_test_actions", seed, policy_seed, repeat),
-    )
-
-
 def curve_runs(suite, envs, inputs, methods, demos: Demos, seeds, params) -> list[Run]:
     """Every snapshot of every method on the first ``curve_tasks`` tasks. pi_II's snapshots
     re-try after the final pi_I's trial: the episodes of pi_I's last snapshot."""
@@ -233,7 +216,7 @@ def _seed_runs(
                 setting.envs,
                 demos,
                 finals,
-                repeat_seeds(params.seed, demos.task_ids, seed, repeat),
+                protocol_seeds(params.seed, demos.task_ids, seed, repeat=repeat),
                 include_expert=with_expert,
                 on_batch=progress,
             )

@@ -18,7 +18,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 import torch
 
-from pipeline.checkpoints import resolve_device
+from pipeline.checkpoints import resolve_device, seed_paths
 from pipeline.data_parallel import SINGLE_PROCESS, DataParallel, launch
 from pipeline.episode_bank import EpisodeBank, load_episode_bank
 from pipeline.meta_batches import ImitationSampler, RetrialSampler
@@ -43,7 +43,8 @@ from policies.contextual.configuration_contextual import (
     STATE_KEY,
 )
 from policies.contextual.context import to_tensors
-from policies.factory import get_policy_class, make_policy, user_config_fields
+from policies.contextual.warm_start import warm_start
+from policies.factory import get_policy_class, load_policy, make_policy, user_config_fields
 
 # seeds train in processes of their own (ctx.processes > 1) only from this many steps: below,
 # a process's start (~10 s of imports) costs more than the second core saves
@@ -150,6 +151,7 @@ class TrainingData:
     bank: EpisodeBank  # the demonstrations (their shapes, env and normalisation)
     make_sampler: Callable[[Any, int], Any]  # (policy config, seed) -> batch sampler
     stats: dict
+    init: Path | None = None  # a checkpoint stage whose seed s starts seed s (warm_start)
 
 
 def _imitation_data(params: TrainParams, inputs: dict[str, Path]) -> TrainingData:
@@ -182,7 +184,19 @@ def _retrial_data(params: TrainParams, inputs: dict[str, Path]) -> TrainingData:
             demos, trials, config, seed, target_steps=params.target_steps or None
         ),
         normalisation_stats(demos, params.policy_config),
+        inputs.get("init"),
     )
+
+
+def _init_weights(root: Path, seed: int, device: str):
+    """Seed ``seed`` of the ``init`` input's checkpoints, which that seed starts from."""
+    paths = seed_paths(root)
+    if seed not in paths:
+        raise ValueError(
+            f"train_retrial.init: {root} has no seed {seed} (it has {sorted(paths)}); "
+            "pi_II seed s starts from seed s of its init"
+        )
+    return load_policy(paths[seed], device=device)
 
 
 _loaded: dict[tuple, TrainingData] = {}  # a seed process's data, kept for its next seed
@@ -228,6 +242,8 @@ def train_seed(
         optimizer_lr=params.lr,
         **{**bounds, **params.policy_config},
     )
+    if data.init is not None:  # after the fresh init, so the new parts start as without it
+        warm_start(policy, _init_weights(data.init, seed, device))
     sampler = data.make_sampler(policy.config, seed)
     model = parallel.wrap(policy)  # what computes the loss (DDP-wrapped under accelerate)
     optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
@@ -324,6 +340,14 @@ def train_policy(params: ImitationParams, ctx) -> None:
     train(params, ctx, _imitation_data)
 
 
-@stage("train_retrial", params=RetrialParams, output="checkpoint", inputs=("demos", "trials"))
+@stage(
+    "train_retrial",
+    params=RetrialParams,
+    output="checkpoint",
+    inputs=("demos", "trials"),
+    optional_inputs=("init",),
+)
 def train_retrial(params: RetrialParams, ctx) -> None:
+    """pi_II; with an ``init`` input (pi_I's checkpoints, say), each seed starts from that
+    input's weights of the same seed (``policies.contextual.warm_start``)."""
     train(params, ctx, _retrial_data)
