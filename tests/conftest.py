@@ -112,10 +112,16 @@ def camera_demos(tmp_path_factory):
 
 
 def run_stage_again(
-    smoke_pipeline, name: str, output: Path, processes: int = 2, **params
+    smoke_pipeline,
+    name: str,
+    output: Path,
+    processes: int = 2,
+    inputs: dict[str, Path] | None = None,
+    **params,
 ) -> StageContext:
     """Run the smoke pipeline's stage ``name`` again into ``output`` (made here) on its
-    inputs, with its params but for ``params``; return the stage's context."""
+    inputs and ``inputs`` (role: path), with its params but for ``params``; return the
+    stage's context."""
     from pipeline.lineage import read_lineage
     from pipeline.registry import get_stage
     from pipeline.runner import StageContext
@@ -123,7 +129,7 @@ def run_stage_again(
     config, _, paths = smoke_pipeline
     spec = config.stages[name]
     registered = get_stage(spec.fn)
-    inputs = {role: paths[upstream] for role, upstream in spec.deps.items()}
+    inputs = {**{role: paths[up] for role, up in spec.deps.items()}, **(inputs or {})}
     output.mkdir()
     ctx = StageContext(name, "again", output, inputs, read_lineage(paths[name]), True, processes)
     registered.fn(registered.params_type(**{**spec.params, **params}), ctx)

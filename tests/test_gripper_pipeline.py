@@ -254,3 +254,49 @@ def test_meta_test_subsampling_reruns_the_stages_episodes_and_spreads_short_ones
     rng_a, rng_b = np.random.default_rng(0), np.random.default_rng(0)
     np.testing.assert_array_equal(spread_everywhere([30], 40, rng_a), ORIGINAL([30], 40, rng_b))
     np.testing.assert_array_equal(interior_spread([30], 40, rng_a), ORIGINAL([30], 40, rng_b))
+
+
+def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_pipeline, tmp_path):
+    """train_retrial's optional ``init``: pi_II seed s starts from seed s of MIL's
+    checkpoints (at a learning rate too small to move it, the saved weights are MIL's in
+    every shared parameter and zero for the trial's inputs); an init that lacks a seed or
+    whose network does not fit is a clear error."""
+    import shutil
+
+    import pytest
+    import torch
+    from conftest import run_stage_again
+
+    from pipeline.checkpoints import seed_paths
+
+    def weights(path):
+        return dict(load_policy(path).named_parameters())
+
+    _, _, paths = smoke_pipeline
+    mil = seed_paths(paths["gripper_mil"])
+    out = tmp_path / "warm"
+    run_stage_again(smoke_pipeline, "gripper_wtl", out, 1, {"init": paths["gripper_mil"]}, lr=1e-12)
+    retrial = seed_paths(out)
+    assert set(retrial) == set(mil) == {0, 1}
+    for seed, path in retrial.items():
+        own = weights(path)
+        for name, value in weights(mil[seed]).items():
+            part = own[name][:, : value.shape[1]] if name == "actor.0.weight" else own[name]
+            torch.testing.assert_close(part, value, atol=1e-8, rtol=0)
+        inputs = weights(mil[seed])["actor.0.weight"].shape[1]
+        assert own["actor.0.weight"][:, inputs:].abs().max() < 1e-8  # the trial's columns
+    # seed 1 did not start from MIL's seed 0
+    first = weights(mil[0])["actor.0.weight"]
+    assert not torch.allclose(weights(retrial[1])["actor.0.weight"][:, : first.shape[1]], first)
+    # an init without pi_II's seed 1; the default preset's pi_I (20 MDN components against
+    # pi_II's 10), no network to start from
+    only_seed_0 = tmp_path / "mil_seed_0"
+    shutil.copytree(mil[0], only_seed_0 / mil[0].name)
+    bad = [
+        (only_seed_0, r"init: .*mil_seed_0 has no seed 1 \(it has \[0\]\)"),
+        (paths["gripper_wtl_trial"], r"parameter 'head\."),
+    ]
+    for init, error in bad:
+        with pytest.raises(ValueError, match=error):
+            out = tmp_path / f"from_{init.name}"
+            run_stage_again(smoke_pipeline, "gripper_wtl", out, 1, {"init": init})

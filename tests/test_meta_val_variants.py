@@ -156,3 +156,29 @@ def test_a_meta_val_evaluation_reuses_the_pipeline_and_scores_meta_val_tasks(
     n_val = sum(task["split"] == "meta_val" for task in tasks["tasks"])
     assert n_val > 0 and rows["wtl"]["n_tasks"] == n_val
     assert {"bc", "mil", "wtl_trial", "wtl", "expert"} <= set(rows)
+
+
+def test_a_variant_rebinds_an_input_and_copies_what_reads_it(tmp_path):
+    """``stage.deps.role=upstream`` is wiring, not a param: pi_II warm-started from pi_I
+    (vision_cpu's pi_I is MIL's checkpoints) is a copy of pi_II with the new input, and
+    the trials it re-tries after stay shared."""
+    variant = parse_variant("warm@wtl:gripper_wtl.deps.init=gripper_wtl_trial_of_mil")
+    spec, _ = variant_spec(SPEC, "gripper_eval", [variant], "vision_cpu")
+    copied = {name.removesuffix("__warm") for name in spec["stages"] if name.endswith("__warm")}
+    assert copied == {"gripper_wtl", "gripper_rollouts", "gripper_eval"}
+    assert "init" not in spec["stages"]["gripper_wtl__warm"]["params"]
+    path = tmp_path / "variants.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    config = load_config(path, "vision_cpu")
+    assert config.stages["gripper_wtl__warm"].deps == {
+        "demos": "gripper_keypoint_demos",  # the preset's wiring kept
+        "trials": "gripper_trials",
+        "init": "gripper_wtl_trial_of_mil",
+    }
+    assert config.stages["gripper_rollouts__warm"].deps["wtl"] == "gripper_wtl__warm"
+    versions = stage_versions(config)
+    assert versions["gripper_wtl__warm"]["version"] != versions["gripper_wtl"]["version"]
+    with pytest.raises(SystemExit, match="no stage named"):
+        variant_spec(SPEC, "gripper_eval", [parse_variant("x:gripper_wtl.deps.init=nope")])
+    with pytest.raises(SystemExit, match="expected role=stage"):
+        variant_spec(SPEC, "gripper_eval", [parse_variant("x:gripper_wtl.deps=gripper_mil")])

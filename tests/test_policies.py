@@ -301,3 +301,41 @@ def test_spatial_softmax_finds_the_peak_and_the_encoder_learns():
     assert out.shape == (4, 16) and out.abs().max() <= 1
     out.sum().backward()
     assert all(p.grad is not None for p in encoder.parameters() if p.requires_grad)
+
+
+def test_warm_started_retrial_policy_acts_as_its_source_until_it_learns():
+    """pi_II started from a pi_I / MIL network: every shared parameter copied, the actor's
+    inputs for the trial at zero, so its deterministic action is the source's whatever the
+    trial was; a network that does not fit is an error naming the parameter."""
+    from policies.contextual.warm_start import warm_start
+
+    gripper_mil = {"head": "mdn", "demo_embedding": "temporal_conv"}
+    source = make_policy("wtl_mil", 12, 2, STATS, **gripper_mil)
+    retrial = make_policy("wtl_retrial", 12, 2, STATS, **GRIPPER_RETRIAL)
+    batch = {k: v[:, :40] for k, v in _batch().items() if v.dim() > 1}
+    batch["demo.observation.state"] = torch.randn(4, 40, 12)
+    batch["trial.success"] = torch.tensor([1.0, -1.0, 1.0, -1.0])
+    state = batch["observation.state"][:, 0]
+
+    def actions(policy, b):
+        return policy.act(state, policy.embed_context(b), sample=False)
+
+    assert not torch.allclose(actions(retrial, batch), actions(source, batch))
+    taken = warm_start(retrial, source)
+    assert taken["actor.0.weight"] == "leading columns"
+    assert set(taken) == {name for name, _ in source.named_parameters()}
+    assert {how for name, how in taken.items() if name != "actor.0.weight"} == {"copied"}
+    flipped = dict(batch, **{"trial.success": -batch["trial.success"]})
+    torch.testing.assert_close(actions(retrial, batch), actions(source, batch))
+    torch.testing.assert_close(actions(retrial, flipped), actions(source, batch))
+    # the trial's inputs are live: one update moves them off zero
+    loss, _ = retrial(dict(batch, action=batch["action"]))
+    loss.backward()
+    width = source.actor[0].weight.shape[1]
+    assert retrial.actor[0].weight.grad[:, width:].abs().sum() > 0
+
+    wider = make_policy("wtl_retrial", 12, 2, STATS, **GRIPPER_RETRIAL, hidden_dims=[64, 64])
+    with pytest.raises(ValueError, match=r"parameter 'actor\.0\.weight' is"):
+        warm_start(wider, source)
+    with pytest.raises(ValueError, match="the policy has no parameter 'demo_embedding"):
+        warm_start(make_policy("wtl_retrial", 12, 2, STATS), source)
