@@ -496,10 +496,12 @@ presets:
       deps: {demos: gripper_keypoint_demos, trial_policy: gripper_wtl_trial_of_mil}
     gripper_wtl: &keypoint_wtl
       <<: *keypoint_train
-      deps: {demos: gripper_keypoint_demos}
-      # the Table 2 sweep on this preset's meta_val, as MIL's: 0.675 against 0.525 at lr
-      # 1e-3 K 10, paired +0.150 [+0.000, +0.300] (docs/meta_val/vision_cpu_table2_sweep.json)
-      lr: 0.00316
+      # seed s starts from pi_I's seed s (MIL's checkpoints; policies/contextual/warm_start),
+      # at MIL's lr: on this preset's meta_val 0.580 against 0.562 from scratch at the swept
+      # 3.16e-3 (warm at 3.16e-3: 0.568; docs/meta_val/vision_cpu_warm_start.json). The
+      # sweep from scratch: 0.675 at 3.16e-3 against 0.525 at 1e-3 (vision_cpu_table2_sweep)
+      deps: {demos: gripper_keypoint_demos, init: gripper_wtl_trial_of_mil}
+      lr: 0.001
       policy_config:
         <<: *keypoint_policy
         demo_embedding: temporal_conv
