@@ -159,25 +159,34 @@ def test_a_meta_val_evaluation_reuses_the_pipeline_and_scores_meta_val_tasks(
 
 
 def test_a_variant_rebinds_an_input_and_copies_what_reads_it(tmp_path):
-    """``stage.deps.role=upstream`` is wiring, not a param: pi_II warm-started from pi_I
-    (vision_cpu's pi_I is MIL's checkpoints) is a copy of pi_II with the new input, and
-    the trials it re-tries after stay shared."""
-    variant = parse_variant("warm@wtl:gripper_wtl.deps.init=gripper_wtl_trial_of_mil")
-    spec, _ = variant_spec(SPEC, "gripper_eval", [variant], "vision_cpu")
+    """``stage.deps.role=upstream`` is wiring, not a param: pi_II warm-started from MIL is a
+    copy of pi_II with the new input, and the trials it re-tries after stay shared; ``null``
+    unbinds a preset's input (vision_cpu's pi_II from scratch)."""
+    variant = parse_variant("warm@wtl:gripper_wtl.deps.init=gripper_mil")
+    spec, _ = variant_spec(SPEC, "gripper_eval", [variant])
     copied = {name.removesuffix("__warm") for name in spec["stages"] if name.endswith("__warm")}
     assert copied == {"gripper_wtl", "gripper_rollouts", "gripper_eval"}
     assert "init" not in spec["stages"]["gripper_wtl__warm"]["params"]
     path = tmp_path / "variants.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
-    config = load_config(path, "vision_cpu")
+    config = load_config(path, "default")
     assert config.stages["gripper_wtl__warm"].deps == {
-        "demos": "gripper_keypoint_demos",  # the preset's wiring kept
+        "demos": "gripper_demos",
         "trials": "gripper_trials",
-        "init": "gripper_wtl_trial_of_mil",
+        "init": "gripper_mil",
     }
     assert config.stages["gripper_rollouts__warm"].deps["wtl"] == "gripper_wtl__warm"
     versions = stage_versions(config)
     assert versions["gripper_wtl__warm"]["version"] != versions["gripper_wtl"]["version"]
+
+    cold = parse_variant("cold@wtl:gripper_wtl.deps.init=null")
+    path.write_text(yaml.safe_dump(variant_spec(SPEC, "gripper_eval", [cold], "vision_cpu")[0]))
+    config = load_config(path, "vision_cpu")
+    assert config.stages["gripper_wtl"].deps["init"] == "gripper_wtl_trial_of_mil"
+    assert config.stages["gripper_wtl__cold"].deps == {  # the preset's other wiring kept
+        "demos": "gripper_keypoint_demos",
+        "trials": "gripper_trials",
+    }
     with pytest.raises(SystemExit, match="no stage named"):
         variant_spec(SPEC, "gripper_eval", [parse_variant("x:gripper_wtl.deps.init=nope")])
     with pytest.raises(SystemExit, match="expected role=stage"):
