@@ -530,8 +530,9 @@ presets:
     gripper_rollouts: {<<: *keypoint_rollouts, seed: 1}
     gripper_eval: {seed: 1}
   # vision_cpu with 4 training seeds instead of 2 (the paper: 5), every other setting the
-  # preset's: the seed level is what widens its paired intervals (MIL 0.625 / 0.375 by
-  # seed). Over the 2-hour budget on 2 cores (docs/vision.md); seeds 0 and 1 are the preset's
+  # preset's: the seed level is what widens its paired intervals. Its WTL - MIL interval
+  # excludes 0 (stop 50); its stages sum to 1 h 33 min on an AVX-512 machine's 2 cores, ~2 h
+  # 30 min projected on the AVX2 ones (docs/vision.md); seeds 0 and 1 are the preset's
   vision_cpu_seeds4:
     gripper_demos: *camera_demos
     gripper_keypoint_encoder: *vision_cpu_encoder

@@ -8,7 +8,9 @@ this declares, next to stages.yaml's stages, a copy of the target's rollouts sta
 the scoring stage, and renamed copies (``<stage>__<variant>``) of the overridden stages and of
 everything between them and those rollouts. They run with the normal runner in the same
 output dir, so whatever a variant does not change is reused, and every variant's checkpoints
-and rollouts are versioned datasets like the main pipeline's.
+and rollouts are versioned datasets like the main pipeline's. ``stage.deps.role=upstream``
+rebinds an input instead (``null`` unbinds it): ``gripper_wtl.deps.init=gripper_mil`` starts
+pi_II from MIL's weights.
 
 ``--sweep STAGE ...`` is the paper's Table 2 sweep (appendix C.2): per training stage, every
 (MDN components K, learning rate) of ``--components`` x ``--lrs`` (only the lrs where the
