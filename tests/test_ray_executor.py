@@ -119,11 +119,12 @@ def test_a_ray_worker_killed_during_the_trials_stage_is_retried(
             temps = list(stage_root.glob(f"{TMP_PREFIX}*")) if stage_root.is_dir() else []
             return temps[0] if temps else None
 
-        temp = _wait_for(writing, 120, "the trials stage never started writing")
+        # generous: on 2 cores shared with a training run, Ray's start took over 120 s
+        temp = _wait_for(writing, 300, "the trials stage never started writing")
         pid = int(temp.name.rsplit("-", 1)[1])
         assert not any(is_complete(p) for p in stage_root.iterdir())
         os.kill(pid, signal.SIGKILL)
-        output, _ = proc.communicate(timeout=180)
+        output, _ = proc.communicate(timeout=300)
     finally:
         proc.kill()
     text = output.decode(errors="replace")
