@@ -268,6 +268,7 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
     from conftest import run_stage_again
 
     from pipeline.checkpoints import seed_paths
+    from policies.contextual.warm_start import ACTOR_INPUT
 
     def weights(path):
         return dict(load_policy(path).named_parameters())
@@ -279,15 +280,15 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
     retrial = seed_paths(out)
     assert set(retrial) == set(mil) == {0, 1}
     for seed, path in retrial.items():
-        own = weights(path)
-        for name, value in weights(mil[seed]).items():
-            part = own[name][:, : value.shape[1]] if name == "actor.0.weight" else own[name]
+        own, source = weights(path), weights(mil[seed])
+        for name, value in source.items():
+            part = own[name][:, : value.shape[1]] if name == ACTOR_INPUT else own[name]
             torch.testing.assert_close(part, value, atol=1e-8, rtol=0)
-        inputs = weights(mil[seed])["actor.0.weight"].shape[1]
-        assert own["actor.0.weight"][:, inputs:].abs().max() < 1e-8  # the trial's columns
+        inputs = source[ACTOR_INPUT].shape[1]
+        assert own[ACTOR_INPUT][:, inputs:].abs().max() < 1e-8  # the trial's columns
     # seed 1 did not start from MIL's seed 0
-    first = weights(mil[0])["actor.0.weight"]
-    assert not torch.allclose(weights(retrial[1])["actor.0.weight"][:, : first.shape[1]], first)
+    first = weights(mil[0])[ACTOR_INPUT]
+    assert not torch.allclose(weights(retrial[1])[ACTOR_INPUT][:, : first.shape[1]], first)
     # an init without pi_II's seed 1; the default preset's pi_I (20 MDN components against
     # pi_II's 10), no network to start from
     only_seed_0 = tmp_path / "mil_seed_0"

@@ -307,7 +307,7 @@ def test_warm_started_retrial_policy_acts_as_its_source_until_it_learns():
     """pi_II started from a pi_I / MIL network: every shared parameter copied, the actor's
     inputs for the trial at zero, so its deterministic action is the source's whatever the
     trial was; a network that does not fit is an error naming the parameter."""
-    from policies.contextual.warm_start import warm_start
+    from policies.contextual.warm_start import ACTOR_INPUT, warm_start
 
     gripper_mil = {"head": "mdn", "demo_embedding": "temporal_conv"}
     source = make_policy("wtl_mil", 12, 2, STATS, **gripper_mil)
@@ -322,9 +322,9 @@ def test_warm_started_retrial_policy_acts_as_its_source_until_it_learns():
 
     assert not torch.allclose(actions(retrial, batch), actions(source, batch))
     taken = warm_start(retrial, source)
-    assert taken["actor.0.weight"] == "leading columns"
+    assert taken[ACTOR_INPUT] == "leading columns"
     assert set(taken) == {name for name, _ in source.named_parameters()}
-    assert {how for name, how in taken.items() if name != "actor.0.weight"} == {"copied"}
+    assert {how for name, how in taken.items() if name != ACTOR_INPUT} == {"copied"}
     flipped = dict(batch, **{"trial.success": -batch["trial.success"]})
     torch.testing.assert_close(actions(retrial, batch), actions(source, batch))
     torch.testing.assert_close(actions(retrial, flipped), actions(source, batch))
