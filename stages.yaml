@@ -227,6 +227,11 @@ stages:
       wtl: gripper_wtl
     params:
       split: meta_test
+      # 5 runs of Algorithm 2 per task and seed, each in layouts of its own (the paper: 1;
+      # repeat 0 is the 1-run protocol): a success is a coin flip per episode, and repeats
+      # shrink that part of the interval for ~5 min of rollouts, every method alike
+      # (docs/protocol.md)
+      repeats: 5
       curve_tasks: 40
       batch_envs: 40
       seed: 0
@@ -393,7 +398,7 @@ presets:
     gripper_wtl_trial: *gripper_smoke
     gripper_trials: {trials_per_task: 1, batch_envs: 16}
     gripper_wtl: *gripper_smoke
-    gripper_rollouts: {curve_tasks: 4, batch_envs: 8}
+    gripper_rollouts: {repeats: 1, curve_tasks: 4, batch_envs: 8}
     gripper_sac_finetune: {n_tasks: 2, budgets: [0, 2], eval_episodes: 2, batch_size: 32, workers: 1}
     metaworld_demos: {benchmark: "ML1:reach-v3", train_goals: 2, val_goals: 1, test_goals: 1, hands_per_goal: 2, batch_envs: 4}
     metaworld_bc: &metaworld_smoke {steps: 20, batch_tasks: 4, seeds: [0, 1], snapshots: 2, log_every: 5}
@@ -452,7 +457,7 @@ presets:
         trial_embedding: temporal_conv
         use_trial_success: true
     # the MAML baseline is state-space only: not part of the vision evaluation
-    gripper_rollouts: {curve_tasks: 8, batch_envs: 16, deps: {mil_maml: null}}
+    gripper_rollouts: {repeats: 1, curve_tasks: 8, batch_envs: 16, deps: {mil_maml: null}}
   # Vision on 2 CPU cores (docs/vision.md): the 768 tasks' demos with the camera, a frozen
   # keypoint encoder, and the default preset's state-space policies on the 7 gripper values
   # and 16 keypoints (never the objects' true poses), 2 seeds, 2 trials per task
@@ -568,7 +573,7 @@ presets:
         demo_embedding: temporal_conv
         trial_embedding: temporal_conv
         use_trial_success: true
-    gripper_rollouts: {batch_envs: 40, deps: {mil_maml: null}}
+    gripper_rollouts: {repeats: 1, batch_envs: 40, deps: {mil_maml: null}}
   # The default pipeline with other seeds for every stream: other tasks and demonstrations,
   # other training seeds, other trials, other meta-test layouts and bootstrap resamples.
   # The ranking holds under it on both suites (docs/reacher.md, docs/gripper_results.md).
@@ -610,6 +615,7 @@ presets:
     gripper_wtl_trial: *gripper_paper
     gripper_trials: {trials_per_task: 1}
     gripper_wtl: *gripper_paper
+    gripper_rollouts: {repeats: 1}   # the paper's one run of Algorithm 2 per task
     # all 40 meta-test tasks, 4 agents per task (appendix C.4), up to 3,000 trials each
     gripper_sac_finetune:
       n_tasks: 40

@@ -66,7 +66,7 @@ def wtl_one_trial(rollouts: Path, task_ids: list[int], replicates: int, rng) -> 
     if not keep.any():
         raise ValueError(f"{rollouts}: no WTL re-trials of tasks {task_ids}")
     return {
-        **interval(values[keep], "success_rate", replicates, rng),
+        **interval(values[keep], "success_rate", replicates, rng, grids.repeats("wtl")),
         "n_tasks": int(keep.sum()),
         "n_seeds": len(seeds),
         "episodes": int(values[keep].size),
