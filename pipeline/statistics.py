@@ -27,6 +27,7 @@ import numpy as np
 
 Z95 = 1.959963984540054  # the standard normal's 97.5% quantile
 REPLICATES = 10_000
+DECIMALS = 12  # far below any episode fraction, far above float rounding
 
 
 def bootstrap_means(values: np.ndarray, replicates: int, rng: np.random.Generator) -> np.ndarray:
@@ -39,7 +40,10 @@ def bootstrap_means(values: np.ndarray, replicates: int, rng: np.random.Generato
     tasks, seeds = values.shape
     task_counts = rng.multinomial(tasks, np.full(tasks, 1 / tasks), size=replicates)
     seed_counts = rng.multinomial(seeds, np.full(seeds, 1 / seeds), size=replicates)
-    return np.einsum("bt,ts,bs->b", task_counts, values, seed_counts) / (tasks * seeds)
+    means = np.einsum("bt,ts,bs->b", task_counts, values, seed_counts) / (tasks * seeds)
+    # cells are fractions of episodes: rounding drops the float sums' last bits, so a mean
+    # that is 0 in exact arithmetic is 0 (not 1e-17, which would "exclude 0")
+    return np.round(means, DECIMALS)
 
 
 def wilson_interval(p: float, n: float, z: float = Z95) -> tuple[float, float]:

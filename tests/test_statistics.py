@@ -70,6 +70,19 @@ def test_paired_difference_excludes_zero_only_when_one_method_dominates():
         paired_difference(better, better[:, :2], 10, rng)
 
 
+def test_a_difference_that_is_zero_in_exact_arithmetic_is_not_claimed():
+    # equal rates reached by other float sums (0.3 against 0.1 + 0.2): every cell of a - b
+    # is -5.6e-17, which without rounding gave an interval [-5.6e-17, -5.6e-17] that
+    # "excluded 0"
+    a, b = np.full((40, 5), 0.3), np.full((40, 5), 0.1) + 0.2
+    row = paired_difference(a, b, 2000, np.random.default_rng(0))
+    assert row["ci95"] == [0.0, 0.0] and not row["excludes_zero"]
+    # a cell of 5 repeats (0.6 - 0.4 = 0.19999999999999996) beside its negative: replicates
+    # that draw each once are 0 exactly
+    means = bootstrap_means(np.array([[0.6 - 0.4], [0.2 - 0.4]]), 4000, np.random.default_rng(1))
+    assert np.mean(means == 0.0) == pytest.approx(0.5, abs=0.03)
+
+
 def test_normalisation_statistics_see_meta_train_episodes_only(smoke_demos):
     from pipeline.episode_bank import load_episode_bank
     from pipeline.stages.train_policy import normalisation_stats
