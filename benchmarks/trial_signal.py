@@ -1,15 +1,15 @@
 """Does pi_II read its trial's outcome? The same re-trials after the same trials, told the
 opposite.
 
-For every training seed of a gripper rollouts stage's inputs, Algorithm 2 again as the stage
-ran it (its demos, reset seeds, final checkpoints and thread count, so pi_I's trials and
-pi_II's re-trials are the stage's own episodes), then pi_II once more after the same trials
-with their outcome flipped: a successful trial shown as failed (success -1, reward 0 at
-every step), a failed one as successful (success +1, reward 1 at its last step, as the env
-gives it). The trial's states and actions stay as they were; a successful gripper trial
-also ends early, which pi_II could read. A pi_II that reads the signal repeats a
-successful trial and changes course after a failed one; told the opposite, it should do
-the opposite.
+For every training seed of a gripper rollouts stage's inputs and each of its repeats,
+Algorithm 2 again as the stage ran it (its demos, reset seeds, final checkpoints and thread
+count, so pi_I's trials and pi_II's re-trials are the stage's own episodes), then pi_II
+once more after the same trials with their outcome flipped: a successful trial shown as
+failed (success -1, reward 0 at every step), a failed one as successful (success +1,
+reward 1 at its last step, as the env gives it). The trial's states and actions stay as
+they were; a successful gripper trial also ends early, which pi_II could read. A pi_II
+that reads the signal repeats a successful trial and changes course after a failed one;
+told the opposite, it should do the opposite.
 
     uv run python benchmarks/trial_signal.py OUT/gripper_rollouts/<version>
 """
@@ -65,14 +65,13 @@ def inputs_of(rollouts: Path) -> tuple[dict[str, Path], RolloutsParams]:
 def per_seed(
     inputs: dict[str, Path], params: RolloutsParams, task_ids: Sequence[int], methods: list[str]
 ) -> Iterator[tuple[dict[str, PreTrainedPolicy], ProtocolSeeds]]:
-    """Per training seed the rollouts stage's methods share: their final checkpoints and
-    Algorithm 2's seeds, as the stage drew them."""
+    """Per training seed the rollouts stage's methods share and per run of Algorithm 2
+    (``params.repeats``): their final checkpoints and the run's seeds, as the stage drew them."""
     device = resolve_device(params.device)
     for seed in common_seeds(inputs, methods):
-        yield (
-            seed_policies(inputs, methods, seed, device),
-            protocol_seeds(params.seed, task_ids, seed),
-        )
+        policies = seed_policies(inputs, methods, seed, device)
+        for repeat in range(params.repeats):
+            yield policies, protocol_seeds(params.seed, task_ids, seed, repeat=repeat)
 
 
 def main() -> None:
