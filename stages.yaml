@@ -229,8 +229,8 @@ stages:
       split: meta_test
       # 5 runs of Algorithm 2 per task and seed, each in layouts of its own (the paper: 1;
       # repeat 0 is the 1-run protocol): a success is a coin flip per episode, and repeats
-      # shrink that part of the interval for ~5 min of rollouts, every method alike
-      # (docs/protocol.md)
+      # shrink that part of the interval for the rollouts' cost only (228 s against 65 s at
+      # 1 run), every method alike (docs/protocol.md)
       repeats: 5
       curve_tasks: 40
       batch_envs: 40
