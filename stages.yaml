@@ -206,7 +206,9 @@ stages:
       <<: *gripper_train
       policy: wtl
       # chosen on meta_val at the protocol's code: WTL 0.742 at 1e-3, 0.725 at 3e-3, 0.433 at
-      # 1e-2 (K 10; docs/meta_val/gripper_wtl_*.json)
+      # 1e-2 (K 10; docs/meta_val/gripper_wtl_*.json); at stop 52 (5 runs) 0.730 against
+      # 0.531 at 3.16e-4, and 10 imitation rows per target against 0.537 at 40 and 0.697 at
+      # 5 (docs/meta_val/gripper_retrial_rows*.json)
       lr: 0.001
       policy_config:
         <<: *gripper_policy
