@@ -301,3 +301,36 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
         with pytest.raises(ValueError, match=error):
             out = tmp_path / f"from_{init.name}"
             run_stage_again(smoke_pipeline, "gripper_wtl", out, 1, {"init": init})
+
+
+def test_first_run_scores_repeat_zero_as_the_scoring_stage_does(smoke_pipeline, capsys):
+    import sys
+
+    from conftest import ROOT
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from first_run import first_run, first_run_grids
+
+    from pipeline.viz import DatasetView
+
+    config, out, paths = smoke_pipeline
+    assert config.stages["gripper_rollouts"].params.get("repeats", 1) == 1
+    assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
+    results = json.loads(capsys.readouterr().out)
+    # a 1-run dataset is its own repeat 0: every mean, interval and difference of the stage
+    got = first_run(
+        paths["gripper_rollouts"], seed=config.stages["gripper_eval"].params.get("seed", 0)
+    )
+    for name, row in got["methods"].items():
+        assert (row["mean"], row["ci95"]) == tuple(
+            results["gripper_state"][name][k] for k in ("mean", "ci95")
+        ), name
+    assert got["differences"] == results["differences"]["gripper_state"]
+    # a later run's final episodes leave every final grid
+    view = DatasetView.open(paths["gripper_rollouts"])
+    rows = first_run_grids(view).episodes("wtl")
+    assert len(rows) > 0
+    view.bank.columns["repeat_index"] = view.bank.columns["repeat_index"].copy()
+    view.bank.columns["repeat_index"][rows] = 1
+    assert len(first_run_grids(view).episodes("wtl")) == 0
+    assert len(first_run_grids(view).episodes("mil")) > 0
