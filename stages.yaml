@@ -122,7 +122,7 @@ stages:
     deps: {demos: gripper_demos}
     params: &gripper_train
       policy: bc
-      steps: 8000
+      steps: 8000   # BC at 16,000 on meta_val: 0.113 against 0.121 (gripper_bc_steps16k.json)
       batch_tasks: 64
       target_steps: 10    # imitation steps per target demo: 4x cheaper steps, same tasks
       lr: 0.001
@@ -180,7 +180,11 @@ stages:
       <<: *gripper_train
       policy: wtl_trial
       # K 20 chosen on meta_val: pi_I 0.508 against 0.458 at K 10, and WTL from its trials
-      # 0.758 against 0.725 (docs/meta_val/gripper_variants.json)
+      # 0.758 against 0.725 (docs/meta_val/gripper_variants.json). MIL's 16,000 steps, chosen
+      # on meta_val (stop 53): WTL from its trials 0.748 against 0.730 at 8,000 (paired
+      # +0.018 [-0.038, +0.074]; pi_I itself 0.479 against 0.467;
+      # docs/meta_val/gripper_trial_policy_steps16k.json)
+      steps: 16000
       policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv, mdn_components: 20}
 
   gripper_trials:
@@ -208,7 +212,8 @@ stages:
       # chosen on meta_val at the protocol's code: WTL 0.742 at 1e-3, 0.725 at 3e-3, 0.433 at
       # 1e-2 (K 10; docs/meta_val/gripper_wtl_*.json); at stop 52 (5 runs) 0.730 against
       # 0.531 at 3.16e-4, and 10 imitation rows per target against 0.537 at 40 and 0.697 at
-      # 5 (docs/meta_val/gripper_retrial_rows*.json)
+      # 5 (docs/meta_val/gripper_retrial_rows*.json); at stop 53 its 2 x 256 actor 0.748
+      # against 0.723 at 2 x 512 and 0.725 at 3 x 256 (gripper_retrial_width_depth.json)
       lr: 0.001
       policy_config:
         <<: *gripper_policy
@@ -494,6 +499,7 @@ presets:
     # sampled) and this stage is not run (`wtl run ... gripper_wtl_trial` trains it)
     gripper_wtl_trial: &keypoint_wtl_trial
       <<: *keypoint_train
+      steps: 8000   # MIL's here (the default preset's pi_I has 16,000)
       policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
     # 2 trials per meta-train task (the paper: 1): the state-space meta_val's 1 -> 2 gain,
     # checked on this preset's meta_val against 1 (docs/vision.md)

@@ -15,36 +15,21 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
-
-from pipeline.scoring import FINAL, Grids, differences, method_rows
+from pipeline.scoring import Grids, score_table
 from pipeline.seeds import stream_rng
 from pipeline.statistics import REPLICATES
 from pipeline.viz import DatasetView
 
-LATER_RUN = FINAL - 1  # a snapshot_step no grid reads: the final episodes of repeats > 0
-
-
-def first_run_grids(view: DatasetView) -> Grids:
-    """``Grids`` of the dataset whose final grids hold repeat 0's episodes only."""
-    grids = Grids(view.bank, view.suite)
-    columns = dict(grids.columns)
-    step = np.array(columns["snapshot_step"], copy=True)
-    step[(np.asarray(columns["repeat_index"]) > 0) & (step == FINAL)] = LATER_RUN
-    columns["snapshot_step"] = step
-    grids.columns = columns
-    return grids
-
 
 def first_run(root: Path, seed: int = 0, replicates: int = REPLICATES) -> dict:
     """{"methods": the results table's rows, "differences": its paired differences} of
-    repeat 0, drawn from the bootstrap stream in the scoring stage's order."""
+    repeat 0 (``Grids(runs=1)``), drawn from the bootstrap stream in the scoring stage's
+    order (``score_table``)."""
     view = DatasetView.open(root)
-    grids = first_run_grids(view)
+    grids = Grids(view.bank, view.suite, runs=1)
     rng = stream_rng("bootstrap", seed)
-    group = view.suite.group_name
-    table = method_rows(grids, group, replicates, rng)
-    return {"methods": table, "differences": differences(grids, group, replicates, rng)}
+    table, paired = score_table(grids, view.suite.group_name, replicates, rng)
+    return {"methods": table, "differences": paired}
 
 
 def main() -> None:

@@ -16,9 +16,11 @@ ROLLOUT_COLUMNS = ("task_id", "method", "policy_seed", "snapshot_step")  # what 
 
 class Grids:
     """Per method, the metric of its final episodes as a (task, seed) grid; where Algorithm 2
-    ran several times per task and seed (the rollouts' ``repeats``), a cell is their mean."""
+    ran several times per task and seed (the rollouts' ``repeats``), a cell is their mean.
+    ``runs``: only the first ``runs`` of them (``repeat_index < runs``; 1 is the paper's one
+    run, set beside a 1-run result); None, all."""
 
-    def __init__(self, bank: EpisodeBank, suite: Suite):
+    def __init__(self, bank: EpisodeBank, suite: Suite, runs: int | None = None):
         self.metric = suite.metric
         self.success = bank.success.astype(float)
         self.values = bank.returns if self.metric == "return" else self.success
@@ -29,10 +31,16 @@ class Grids:
         codes = np.unique(bank.columns["method"])
         self.methods = sorted((BY_CODE[int(c)].name for c in codes), key=order)
         self._code = {BY_CODE[int(c)].name: int(c) for c in codes}
+        if runs is not None and runs < 1:
+            raise ValueError(f"Grids: runs must be >= 1 (or None for all), got {runs}")
+        self.runs = runs
 
     def episodes(self, method: str, step: int = FINAL) -> np.ndarray:
         c = self.columns
-        return np.flatnonzero((c["method"] == self._code[method]) & (c["snapshot_step"] == step))
+        kept = (c["method"] == self._code[method]) & (c["snapshot_step"] == step)
+        if self.runs is not None:
+            kept &= np.asarray(c["repeat_index"]) < self.runs
+        return np.flatnonzero(kept)
 
     def grid(
         self, method: str, step: int = FINAL, of: np.ndarray | None = None
@@ -70,6 +78,13 @@ class Grids:
     def steps(self, method: str) -> list[int]:
         rows = self.columns["method"] == self._code[method]
         return sorted({int(s) for s in self.columns["snapshot_step"][rows]} - {FINAL})
+
+
+def score_table(grids: Grids, group_name: str, replicates: int, rng) -> tuple[dict, dict]:
+    """(the results table's rows, its paired differences), drawn from ``rng`` in that order:
+    the scoring stage's figures for the same grids and bootstrap stream."""
+    table = method_rows(grids, group_name, replicates, rng)
+    return table, differences(grids, group_name, replicates, rng)
 
 
 def method_rows(grids: Grids, group_name: str, replicates: int, rng) -> dict:

@@ -65,7 +65,7 @@ def interval(
     """Mean and 95% interval of ``values[task, seed]``, each cell the mean of ``repeats``
     episodes (see the module docstring)."""
     values = _grid(values)
-    mean = float(values.mean())
+    mean = float(np.round(values.mean(), DECIMALS))  # as the bootstrap means (0.469, not ...01)
     means = bootstrap_means(values, replicates, rng)
     percentile = [float(q) for q in np.quantile(means, [0.025, 0.975])]
     out: dict[str, Any] = {"mean": mean, "ci95": percentile, "ci95_percentile": percentile}
@@ -92,7 +92,7 @@ def paired_difference(
     means = bootstrap_means(diff, replicates, rng)
     lo, hi = (float(q) for q in np.quantile(means, [0.025, 0.975]))
     return {
-        "mean": float(diff.mean()),
+        "mean": float(np.round(diff.mean(), DECIMALS)),
         "ci95": [lo, hi],
         "excludes_zero": bool(lo > 0 or hi < 0),
         "n_tasks": int(diff.shape[0]),

@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from env.gripper.outcomes import OUTCOMES
 from pipeline.cli import main
@@ -309,8 +310,9 @@ def test_first_run_scores_repeat_zero_as_the_scoring_stage_does(smoke_pipeline, 
     from conftest import ROOT
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
-    from first_run import first_run, first_run_grids
+    from first_run import first_run
 
+    from pipeline.scoring import Grids
     from pipeline.viz import DatasetView
 
     config, out, paths = smoke_pipeline
@@ -326,11 +328,15 @@ def test_first_run_scores_repeat_zero_as_the_scoring_stage_does(smoke_pipeline, 
             results["gripper_state"][name][k] for k in ("mean", "ci95")
         ), name
     assert got["differences"] == results["differences"]["gripper_state"]
-    # a later run's final episodes leave every final grid
+    # a later run's final episodes leave every grid of the first run, and only those
     view = DatasetView.open(paths["gripper_rollouts"])
-    rows = first_run_grids(view).episodes("wtl")
+    rows = Grids(view.bank, view.suite, runs=1).episodes("wtl")
     assert len(rows) > 0
     view.bank.columns["repeat_index"] = view.bank.columns["repeat_index"].copy()
     view.bank.columns["repeat_index"][rows] = 1
-    assert len(first_run_grids(view).episodes("wtl")) == 0
-    assert len(first_run_grids(view).episodes("mil")) > 0
+    first = Grids(view.bank, view.suite, runs=1)
+    assert len(first.episodes("wtl")) == 0
+    assert len(first.episodes("mil")) > 0
+    assert len(Grids(view.bank, view.suite).episodes("wtl")) == len(rows)
+    with pytest.raises(ValueError, match="runs must be >= 1"):
+        Grids(view.bank, view.suite, runs=0)

@@ -17,7 +17,7 @@ from pipeline.episode_bank import KEYPOINTS
 from pipeline.plots import group_bars_plot, learning_curve_plot
 from pipeline.registry import stage
 from pipeline.results import RESULTS_FILE, results_key
-from pipeline.scoring import Grids, differences, learning_curves, method_rows
+from pipeline.scoring import Grids, learning_curves, score_table
 from pipeline.seeds import stream_rng
 from pipeline.statistics import REPLICATES
 from pipeline.typecheck import AtLeast, Count
@@ -44,14 +44,14 @@ def score_meta_test(params: ScoreParams, ctx) -> None:
     suite, grids = view.suite, Grids(view.bank, view.suite)
     rng = stream_rng("bootstrap", params.seed)
     split = view.bank.tasks[0].split if view.bank.tasks else "meta_test"
-    table = method_rows(grids, suite.group_name, params.replicates, rng)
+    table, paired = score_table(grids, suite.group_name, params.replicates, rng)
     labels, counts, cells = outcome_matrix(view)
     keypoints = KEYPOINTS in view.info["features"]
     sees = "vision" if view.camera_keys else "keypoints" if keypoints else "state"
     name = results_key(suite, sees)
     body = {
         name: table,
-        "differences": {name: differences(grids, suite.group_name, params.replicates, rng)},
+        "differences": {name: paired},
         "curves": {name: learning_curves(grids, params.replicates, rng)},
         "outcome_matrices": {
             name: {
