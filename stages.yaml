@@ -220,6 +220,9 @@ stages:
         demo_embedding: temporal_conv
         trial_embedding: temporal_conv
         use_trial_success: true
+        # 64-D context embeddings (the paper's 32 elsewhere), chosen on meta_val at stop 53:
+        # WTL 0.784 against 0.748 (+0.036 [-0.020, +0.095]; gripper_retrial_embedding64.json)
+        embedding_dim: 64
 
   gripper_rollouts:
     fn: meta_test_rollouts
