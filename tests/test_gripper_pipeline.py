@@ -274,10 +274,15 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
     def weights(path):
         return dict(load_policy(path).named_parameters())
 
-    _, _, paths = smoke_pipeline
+    config, _, paths = smoke_pipeline
+    # MIL's embedding width (the default's pi_II has 64-D embeddings, MIL 32)
+    policy_config = {**config.stages["gripper_wtl"].params["policy_config"], "embedding_dim": 32}
     mil = seed_paths(paths["gripper_mil"])
     out = tmp_path / "warm"
-    run_stage_again(smoke_pipeline, "gripper_wtl", out, 1, {"init": paths["gripper_mil"]}, lr=1e-12)
+    init = {"init": paths["gripper_mil"]}
+    run_stage_again(
+        smoke_pipeline, "gripper_wtl", out, 1, init, lr=1e-12, policy_config=policy_config
+    )
     retrial = seed_paths(out)
     assert set(retrial) == set(mil) == {0, 1}
     for seed, path in retrial.items():
@@ -301,7 +306,9 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
     for init, error in bad:
         with pytest.raises(ValueError, match=error):
             out = tmp_path / f"from_{init.name}"
-            run_stage_again(smoke_pipeline, "gripper_wtl", out, 1, {"init": init})
+            run_stage_again(
+                smoke_pipeline, "gripper_wtl", out, 1, {"init": init}, policy_config=policy_config
+            )
 
 
 def test_first_run_scores_repeat_zero_as_the_scoring_stage_does(smoke_pipeline, capsys):
