@@ -12,6 +12,7 @@ from pipeline.suites import Suite
 
 FINAL = -1  # the rollouts' `snapshot_step` of the final checkpoints
 ROLLOUT_COLUMNS = ("task_id", "method", "policy_seed", "snapshot_step")  # what Grids reads
+RUN_COLUMN = "repeat_index"  # what Grids(runs=N) reads besides
 
 
 class Grids:
@@ -21,6 +22,11 @@ class Grids:
     run, set beside a 1-run result); None, all."""
 
     def __init__(self, bank: EpisodeBank, suite: Suite, runs: int | None = None):
+        if runs is not None and runs < 1:
+            raise ValueError(f"Grids: runs must be >= 1 (or None for all), got {runs}")
+        if runs is not None and RUN_COLUMN not in bank.columns:
+            raise ValueError(f"Grids: runs={runs} needs the rollouts' {RUN_COLUMN!r} column")
+        self.runs = runs
         self.metric = suite.metric
         self.success = bank.success.astype(float)
         self.values = bank.returns if self.metric == "return" else self.success
@@ -31,15 +37,12 @@ class Grids:
         codes = np.unique(bank.columns["method"])
         self.methods = sorted((BY_CODE[int(c)].name for c in codes), key=order)
         self._code = {BY_CODE[int(c)].name: int(c) for c in codes}
-        if runs is not None and runs < 1:
-            raise ValueError(f"Grids: runs must be >= 1 (or None for all), got {runs}")
-        self.runs = runs
 
     def episodes(self, method: str, step: int = FINAL) -> np.ndarray:
         c = self.columns
         kept = (c["method"] == self._code[method]) & (c["snapshot_step"] == step)
         if self.runs is not None:
-            kept &= np.asarray(c["repeat_index"]) < self.runs
+            kept &= np.asarray(c[RUN_COLUMN]) < self.runs
         return np.flatnonzero(kept)
 
     def grid(

@@ -347,3 +347,6 @@ def test_first_run_scores_repeat_zero_as_the_scoring_stage_does(smoke_pipeline, 
     assert len(Grids(view.bank, view.suite).episodes("wtl")) == len(rows)
     with pytest.raises(ValueError, match="runs must be >= 1"):
         Grids(view.bank, view.suite, runs=0)
+    del view.bank.columns["repeat_index"]  # a bank loaded without the column
+    with pytest.raises(ValueError, match="runs=1 needs the rollouts' 'repeat_index' column"):
+        Grids(view.bank, view.suite, runs=1)
