@@ -152,7 +152,10 @@ stages:
       # (paired +0.050 [-0.090, +0.185]); pi_II at 16,000 lost 0.030, so it keeps 8,000
       # (docs/meta_val/gripper_steps16k.json)
       steps: 16000
-      policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv}
+      # 64-D demo embeddings (the paper's 32), pi_II's setting, tried for MIL at stop 54:
+      # 0.511 against 0.469 (+0.042 [-0.040, +0.133];
+      # docs/meta_val/gripper_mil_trial_emb64_retrial16k.json)
+      policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv, embedding_dim: 64}
 
   gripper_mil_maml:
     fn: train_policy
@@ -183,7 +186,9 @@ stages:
       # 0.758 against 0.725 (docs/meta_val/gripper_variants.json). MIL's 16,000 steps, chosen
       # on meta_val (stop 53): WTL from its trials 0.748 against 0.730 at 8,000 (paired
       # +0.018 [-0.038, +0.074]; pi_I itself 0.479 against 0.467;
-      # docs/meta_val/gripper_trial_policy_steps16k.json)
+      # docs/meta_val/gripper_trial_policy_steps16k.json). 32-D embeddings: at 64 (stop 54)
+      # pi_I scored 0.529 against 0.479 but WTL from its trials 0.746 against 0.784
+      # (-0.038 [-0.100, +0.028]; gripper_mil_trial_emb64_retrial16k.json)
       steps: 16000
       policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv, mdn_components: 20}
 
@@ -213,7 +218,9 @@ stages:
       # 1e-2 (K 10; docs/meta_val/gripper_wtl_*.json); at stop 52 (5 runs) 0.730 against
       # 0.531 at 3.16e-4, and 10 imitation rows per target against 0.537 at 40 and 0.697 at
       # 5 (docs/meta_val/gripper_retrial_rows*.json); at stop 53 its 2 x 256 actor 0.748
-      # against 0.723 at 2 x 512 and 0.725 at 3 x 256 (gripper_retrial_width_depth.json)
+      # against 0.723 at 2 x 512 and 0.725 at 3 x 256 (gripper_retrial_width_depth.json);
+      # at stop 54 its 8,000 steps 0.784 against 0.773 at 16,000 (-0.011 [-0.067, +0.040];
+      # gripper_mil_trial_emb64_retrial16k.json)
       lr: 0.001
       policy_config:
         <<: *gripper_policy

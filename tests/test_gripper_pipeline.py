@@ -275,8 +275,10 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
         return dict(load_policy(path).named_parameters())
 
     config, _, paths = smoke_pipeline
-    # MIL's embedding width (the default's pi_II has 64-D embeddings, MIL 32)
-    policy_config = {**config.stages["gripper_wtl"].params["policy_config"], "embedding_dim": 32}
+    # pi_II's and MIL's embeddings are both 64-D in the default
+    policy_config = config.stages["gripper_wtl"].params["policy_config"]
+    mil_config = config.stages["gripper_mil"].params["policy_config"]
+    assert policy_config["embedding_dim"] == mil_config["embedding_dim"]
     mil = seed_paths(paths["gripper_mil"])
     out = tmp_path / "warm"
     init = {"init": paths["gripper_mil"]}
@@ -295,13 +297,13 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
     # seed 1 did not start from MIL's seed 0
     first = weights(mil[0])[ACTOR_INPUT]
     assert not torch.allclose(weights(retrial[1])[ACTOR_INPUT][:, : first.shape[1]], first)
-    # an init without pi_II's seed 1; the default preset's pi_I (20 MDN components against
-    # pi_II's 10), no network to start from
+    # an init without pi_II's seed 1; the default preset's pi_I (32-D embeddings and 20 MDN
+    # components against pi_II's 64 and 10), no network to start from
     only_seed_0 = tmp_path / "mil_seed_0"
     shutil.copytree(mil[0], only_seed_0 / mil[0].name)
     bad = [
         (only_seed_0, r"init: .*mil_seed_0 has no seed 1 \(it has \[0\]\)"),
-        (paths["gripper_wtl_trial"], r"parameter 'head\."),
+        (paths["gripper_wtl_trial"], r"warm start: parameter '.+' is \(.+\) in the source"),
     ]
     for init, error in bad:
         with pytest.raises(ValueError, match=error):
