@@ -220,7 +220,8 @@ stages:
       # 5 (docs/meta_val/gripper_retrial_rows*.json); at stop 53 its 2 x 256 actor 0.748
       # against 0.723 at 2 x 512 and 0.725 at 3 x 256 (gripper_retrial_width_depth.json);
       # at stop 54 its 8,000 steps 0.784 against 0.773 at 16,000 (-0.011 [-0.067, +0.040];
-      # gripper_mil_trial_emb64_retrial16k.json)
+      # gripper_mil_trial_emb64_retrial16k.json), from scratch against 0.688 from the 64-D
+      # MIL's weights and batch 64 against 0.708 at 128 (gripper_retrial_warm64_batch128.json)
       lr: 0.001
       policy_config:
         <<: *gripper_policy
