@@ -275,16 +275,15 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
         return dict(load_policy(path).named_parameters())
 
     config, _, paths = smoke_pipeline
-    # pi_II's and MIL's embeddings are both 64-D in the default
-    policy_config = config.stages["gripper_wtl"].params["policy_config"]
-    mil_config = config.stages["gripper_mil"].params["policy_config"]
-    assert policy_config["embedding_dim"] == mil_config["embedding_dim"]
+    # pi_II runs as declared: its embeddings and MIL's have one width in the default (64-D)
+    widths = [
+        config.stages[n].params["policy_config"]["embedding_dim"]
+        for n in ("gripper_wtl", "gripper_mil")
+    ]
+    assert widths[0] == widths[1], widths
     mil = seed_paths(paths["gripper_mil"])
     out = tmp_path / "warm"
-    init = {"init": paths["gripper_mil"]}
-    run_stage_again(
-        smoke_pipeline, "gripper_wtl", out, 1, init, lr=1e-12, policy_config=policy_config
-    )
+    run_stage_again(smoke_pipeline, "gripper_wtl", out, 1, {"init": paths["gripper_mil"]}, lr=1e-12)
     retrial = seed_paths(out)
     assert set(retrial) == set(mil) == {0, 1}
     for seed, path in retrial.items():
@@ -308,9 +307,7 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
     for init, error in bad:
         with pytest.raises(ValueError, match=error):
             out = tmp_path / f"from_{init.name}"
-            run_stage_again(
-                smoke_pipeline, "gripper_wtl", out, 1, {"init": init}, policy_config=policy_config
-            )
+            run_stage_again(smoke_pipeline, "gripper_wtl", out, 1, {"init": init})
 
 
 def test_first_run_scores_repeat_zero_as_the_scoring_stage_does(smoke_pipeline, capsys):
