@@ -221,7 +221,9 @@ stages:
       # against 0.723 at 2 x 512 and 0.725 at 3 x 256 (gripper_retrial_width_depth.json);
       # at stop 54 its 8,000 steps 0.784 against 0.773 at 16,000 (-0.011 [-0.067, +0.040];
       # gripper_mil_trial_emb64_retrial16k.json), from scratch against 0.688 from the 64-D
-      # MIL's weights and batch 64 against 0.708 at 128 (gripper_retrial_warm64_batch128.json)
+      # MIL's weights and batch 64 against 0.708 at 128 (gripper_retrial_warm64_batch128.json);
+      # at stop 55 from scratch against 0.627 / 0.606 from MIL held a quarter / all of the run
+      # while the trial's inputs learn (gripper_retrial_warm_held.json, its .patch unmerged)
       lr: 0.001
       policy_config:
         <<: *gripper_policy
