@@ -302,7 +302,11 @@ def test_retrial_with_an_init_starts_each_seed_from_that_seeds_checkpoint(smoke_
     shutil.copytree(mil[0], only_seed_0 / mil[0].name)
     bad = [
         (only_seed_0, r"init: .*mil_seed_0 has no seed 1 \(it has \[0\]\)"),
-        (paths["gripper_wtl_trial"], r"warm start: parameter '.+' is \(.+\) in the source"),
+        (
+            paths["gripper_wtl_trial"],
+            r"warm start: parameter 'demo_embedding\.fc\.4\.weight' is \(32, 100\) in the "
+            r"source and \(64, 100\) in the policy",
+        ),
     ]
     for init, error in bad:
         with pytest.raises(ValueError, match=error):
