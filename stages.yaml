@@ -223,7 +223,9 @@ stages:
       # gripper_mil_trial_emb64_retrial16k.json), from scratch against 0.688 from the 64-D
       # MIL's weights and batch 64 against 0.708 at 128 (gripper_retrial_warm64_batch128.json);
       # at stop 55 from scratch against 0.627 / 0.606 from MIL held a quarter / all of the run
-      # while the trial's inputs learn (gripper_retrial_warm_held.json, its .patch unmerged)
+      # while the trial's inputs learn (gripper_retrial_warm_held.json, its .patch unmerged);
+      # at stop 56 against 0.779 with FiLM from the trial and 0.716 with the trial dropped
+      # from 25% of rows (gripper_retrial_film_dropout.json, its .patch unmerged)
       lr: 0.001
       policy_config:
         <<: *gripper_policy
