@@ -6,7 +6,10 @@ the outcome of their own trial.
 The outcome matrix says *that* a re-trial missed the object after a successful trial; this
 says at which step of the task it stopped (never reached it, reached but did not lift it,
 lifted but did not finish), which tells a policy that chose the wrong object from one that
-chose right and could not do the task. Reads only the rollouts dataset.
+chose right and could not do the task. A second table names the edges of the pick-and-place
+episodes that put the right object down on another edge than the demo's (the demo's edge ->
+the edges it touched), per method and for WTL's re-trials by their trial's outcome. Reads
+only the rollouts dataset.
 
 Run:  uv run python benchmarks/retrial_failures.py outputs/gripper_rollouts/<version>
 """
@@ -14,6 +17,7 @@ Run:  uv run python benchmarks/retrial_failures.py outputs/gripper_rollouts/<ver
 from __future__ import annotations
 
 import argparse
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +31,7 @@ from env.gripper.outcomes import (
     REACH_BUTTON,
     REACH_OBJECT,
 )
+from env.gripper.scene import EDGES
 from pipeline.lerobot_io import episode_bounds, read_columns
 from pipeline.viz import DatasetView, trial_pairs
 
@@ -58,22 +63,47 @@ Rows = dict[tuple[str, str], dict[str, int]]  # (family, row) -> counts
 def table(view: DatasetView, slots: np.ndarray, facts: np.ndarray) -> Rows:
     """(family, row) -> counts of episodes and of each step reached; rows: each method's
     final-checkpoint episodes, and WTL's re-trials after each trial outcome."""
-    methods = view.header["methods"]
-    final = view.bank.columns["snapshot_step"] == -1
-    after = {retrial: view.label(trial) for trial, retrial in trial_pairs(view)}
     rows: Rows = {}
-    for e in np.flatnonzero(final):
+    for e, names in row_names(view).items():
         family = view.task(e).facts["family"]
         steps = steps_reached(family, int(slots[e]), facts[e], bool(view.bank.success[e]))
-        names = [methods[int(view.value("method", e))]]
-        if e in after:
-            names.append(f"wtl after {after[e]}")
         for name in names:
             counts = rows.setdefault((family, name), {"episodes": 0})
             counts["episodes"] += 1
             for step, done in steps.items():
                 counts[step] = counts.get(step, 0) + int(done)
     return rows
+
+
+def row_names(view: DatasetView) -> dict[int, list[str]]:
+    """Final-checkpoint episode -> the rows it counts in: its method, and for WTL's
+    re-trials ``wtl after <the trial's outcome>``."""
+    methods = view.header["methods"]
+    after = {retrial: view.label(trial) for trial, retrial in trial_pairs(view)}
+    final = view.bank.columns["snapshot_step"] == -1
+    names = {}
+    for e in np.flatnonzero(final):
+        names[int(e)] = [methods[int(view.value("method", e))]]
+        if e in after:
+            names[int(e)].append(f"wtl after {after[e]}")
+    return names
+
+
+def wrong_edges(view: DatasetView, slots: np.ndarray, facts: np.ndarray) -> dict[str, Counter]:
+    """Row -> counts of ``demo's edge -> edges touched`` over the pick-and-place episodes that
+    put the target object down on an edge but not on the demo's."""
+    edges: dict[str, Counter] = {}
+    for e, names in row_names(view).items():
+        task = view.task(e).facts
+        if task["family"] != "pick_place" or view.bank.success[e]:
+            continue
+        placed = facts[e][PLACED].reshape(2, len(EDGES))[int(slots[e])]
+        if not placed.any():
+            continue
+        touched = "+".join(EDGES[i] for i in np.flatnonzero(placed))
+        for name in names:
+            edges.setdefault(name, Counter())[f"{task['edge']} -> {touched}"] += 1
+    return edges
 
 
 def main() -> None:
@@ -84,12 +114,18 @@ def main() -> None:
     if "target_slot" not in view.info["features"]:
         raise SystemExit(f"{args.rollouts}: no target_slot column (not a gripper rollouts set)")
     slots = per_episode(args.rollouts, "target_slot", "first")[:, 0]
-    rows = table(view, slots, per_episode(args.rollouts, "episode_facts", "last"))
+    facts = per_episode(args.rollouts, "episode_facts", "last")
+    rows = table(view, slots, facts)
     print("| family | episodes of | n | reached target | lifted it | placed on an edge | success |")
     print("|---|---|---|---|---|---|---|")
     for (family, name), c in sorted(rows.items()):
         steps = [c.get(step, "") for step in ("reached", "lifted", "placed", "success")]
         print("| " + " | ".join(map(str, [family, name, c["episodes"], *steps])) + " |")
+    print("\n| pick and place on another edge than the demo's | n | demo's edge -> touched |")
+    print("|---|---|---|")
+    for name, counts in sorted(wrong_edges(view, slots, facts).items()):
+        detail = ", ".join(f"{k} {n}" for k, n in counts.most_common())
+        print(f"| {name} | {sum(counts.values())} | {detail} |")
 
 
 if __name__ == "__main__":

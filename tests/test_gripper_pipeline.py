@@ -168,17 +168,19 @@ def test_retrial_failures_counts_each_step_of_the_task_from_the_rollouts(smoke_p
     from conftest import ROOT
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
-    from retrial_failures import per_episode, table
+    from retrial_failures import per_episode, row_names, table, wrong_edges
 
+    from env.gripper.outcomes import PLACED
+    from env.gripper.scene import EDGES
     from pipeline.viz import DatasetView
 
     config, out, paths = smoke_pipeline
     root = paths["gripper_rollouts"]
-    rows = table(
-        DatasetView.open(root),
-        per_episode(root, "target_slot", "first")[:, 0],
-        per_episode(root, "episode_facts", "last"),
-    )
+    view = DatasetView.open(root)
+    slots = per_episode(root, "target_slot", "first")[:, 0]
+    facts = per_episode(root, "episode_facts", "last")
+    rows = table(view, slots, facts)
+    edges = wrong_edges(view, slots, facts)
     assert main(["results", "--preset", "smoke", "--out", str(out), "--json"]) == 0
     results = json.loads(capsys.readouterr().out)
     matrix = results["outcome_matrices"]["gripper_state"]["per_family"]
@@ -195,6 +197,30 @@ def test_retrial_failures_counts_each_step_of_the_task_from_the_rollouts(smoke_p
         if family == "pick_place":  # a place counts only after the lift, a success is a place
             assert c["lifted"] >= c["placed"] >= c["success"], name
         assert c["success"] <= c["episodes"] and ("placed" in c) == (family == "pick_place")
+        if family == "pick_place":  # put down but not on the demo's edge: the edges table
+            assert sum(edges.get(name, {}).values()) == c["placed"] - c["success"], name
+    for counts in edges.values():
+        for key in counts:
+            demo_edge, touched = key.split(" -> ")
+            assert demo_edge not in touched.split("+"), key
+    # a failed pick-and-place episode that put nothing down, made to put its object on another
+    # edge than the demo's, is counted there (in each of its rows) and nowhere else
+    e = next(
+        e
+        for e in row_names(view)
+        if view.task(e).facts["family"] == "pick_place" and not facts[e, PLACED].any()
+    )
+    demo_edge = view.task(e).facts["edge"]
+    other = next(edge for edge in EDGES if edge != demo_edge)
+    doctored = facts.copy()
+    doctored[e, PLACED.start + int(slots[e]) * len(EDGES) + EDGES.index(other)] = 1.0
+    after = wrong_edges(view, slots, doctored)
+    key = f"{demo_edge} -> {other}"
+    for name in row_names(view)[e]:
+        assert after[name][key] == edges.get(name, {}).get(key, 0) + 1
+    assert sum(map(sum, (c.values() for c in after.values()))) == sum(
+        map(sum, (c.values() for c in edges.values()))
+    ) + len(row_names(view)[e])
 
 
 def test_trial_choices_counts_the_trials_of_both_datasets(smoke_pipeline, capsys):
