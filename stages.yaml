@@ -225,7 +225,9 @@ stages:
       # at stop 55 from scratch against 0.627 / 0.606 from MIL held a quarter / all of the run
       # while the trial's inputs learn (gripper_retrial_warm_held.json, its .patch unmerged);
       # at stop 56 against 0.779 with FiLM from the trial and 0.716 with the trial dropped
-      # from 25% of rows (gripper_retrial_film_dropout.json, its .patch unmerged)
+      # from 25% of rows (gripper_retrial_film_dropout.json, its .patch unmerged), and the
+      # trial's convolution over its demo embedding against 0.706 over demo steps
+      # (trial_conv_demo: steps; gripper_retrial_conv_steps.json)
       lr: 0.001
       policy_config:
         <<: *gripper_policy
