@@ -223,6 +223,44 @@ def test_retrial_failures_counts_each_step_of_the_task_from_the_rollouts(smoke_p
     ) + len(row_names(view)[e])
 
 
+def test_edge_probe_reads_the_demos_edge_from_the_demo_part_of_the_context(smoke_pipeline):
+    """benchmarks/edge_probe.py: the probe scores 1 on separable classes and 0 on shifted
+    labels; the embedding it probes is the demo part of pi_II's context (the same whatever
+    trial it is given), and the demo's last state tells the edge on meta-train."""
+    import sys
+
+    from conftest import ROOT
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from edge_probe import demo_embeddings, last_states, pick_place_demos, probe_accuracy
+
+    from policies.contextual.context import demo_context, to_tensors, trial_context
+
+    g = np.random.default_rng(0)
+    labels = np.arange(80) % 4
+    x = np.eye(4)[labels] * 3 + g.normal(0, 0.1, (80, 4))
+    assert probe_accuracy((x, labels), [(x, labels), (x, (labels + 1) % 4)]) == [1.0, 0.0]
+
+    _, _, paths = smoke_pipeline
+    bank = load_episode_bank(paths["gripper_demos"])
+    demos = pick_place_demos(bank)
+    episodes, edges = demos["meta_train"]
+    assert len(episodes) and set(edges) <= {0, 1, 2, 3}
+    train = (last_states(bank, episodes), edges)
+    assert probe_accuracy(train, [train]) == [1.0]
+    policy = load_policy(paths["gripper_wtl"] / "seed_0")
+    embedding = demo_embeddings(policy, bank, episodes)
+    assert embedding.shape == (len(episodes), policy.config.embedding_dim)
+    # the demo part does not see the trial: given other trials, the same numbers
+    other = bank.subset(episodes[::-1])
+    batch = {**demo_context(policy.config, bank.subset(episodes))}
+    batch.update(trial_context(policy.config, other))
+    batch["trial.success"] = -np.ones(len(episodes), dtype=np.float32)
+    context = policy.embed_context(to_tensors(batch, "cpu")).detach().numpy()
+    np.testing.assert_allclose(context[:, : embedding.shape[1]], embedding, rtol=1e-5, atol=1e-6)
+    assert not np.allclose(context[:, embedding.shape[1] :], 0)
+
+
 def test_trial_choices_counts_the_trials_of_both_datasets(smoke_pipeline, capsys):
     import sys
 
