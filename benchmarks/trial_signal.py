@@ -1,5 +1,5 @@
 """Does pi_II read its trial's outcome? The same re-trials after the same trials, told the
-opposite.
+opposite (or after the expert's trial).
 
 For every training seed of a gripper rollouts stage's inputs and each of its repeats,
 Algorithm 2 again as the stage ran it (its demos, reset seeds, final checkpoints and thread
@@ -11,12 +11,18 @@ they were; a successful gripper trial also ends early, which pi_II could read. A
 that reads the signal repeats a successful trial and changes course after a failed one;
 told the opposite, it should do the opposite.
 
-    uv run python benchmarks/trial_signal.py OUT/gripper_rollouts/<version>
+``--given expert`` gives pi_II the scripted expert's episode in the trial's own layout (its
+reset seed) in place of pi_I's trial: a successful trial that does the task exactly, so a
+re-trial that still fails did not follow it. The pick-and-place re-trials that put the
+right object on another edge than the demo's are counted both ways.
+
+    uv run python benchmarks/trial_signal.py OUT/gripper_rollouts/<version> [--given expert]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from collections import Counter
 from collections.abc import Iterator, Sequence
@@ -26,7 +32,8 @@ import numpy as np
 import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
 
-from env.gripper.outcomes import OUTCOMES
+from env.gripper.outcomes import OUTCOMES, PLACED
+from env.gripper.scene import EDGES
 from pipeline.checkpoints import resolve_device
 from pipeline.meta_test import ProtocolSeeds, pad_episodes, protocol_seeds, run_meta_test
 from pipeline.stages.meta_test_rollouts import (
@@ -50,6 +57,22 @@ def flipped(trials: PaddedEpisodes) -> PaddedEpisodes:
     return PaddedEpisodes(
         trials.states, trials.actions, rewards, trials.lengths, failed, trials.images
     )
+
+
+def expert_trials(setting, seeds: ProtocolSeeds):
+    """The expert's episodes on the trials' reset seeds (the layouts pi_I's trials had)."""
+    at_trials = dataclasses.replace(seeds, final=seeds.trial)
+    run = run_meta_test(setting.suite, setting.envs, setting.demos, {}, at_trials)
+    return run.episodes["expert"]
+
+
+def on_another_edge(task, facts: np.ndarray) -> bool:
+    """A pick-and-place episode that put the target object down, but not on the demo's edge."""
+    if task.family != "pick_place":
+        return False
+    target = task.target()
+    placed = facts[PLACED].reshape(2, len(EDGES))[target.slot]
+    return bool(placed.any() and not placed[EDGES.index(target.edge)])
 
 
 def inputs_of(rollouts: Path) -> tuple[dict[str, Path], RolloutsParams]:
@@ -80,6 +103,12 @@ def main() -> None:
     parser.add_argument(
         "--threads", type=int, default=1, help="torch threads: the stage's (`wtl run --threads`)"
     )
+    parser.add_argument(
+        "--given",
+        choices=["opposite", "expert"],
+        default="opposite",
+        help="pi_II's second trial: pi_I's told the opposite, or the expert's in its layout",
+    )
     args = parser.parse_args()
     # the keypoint envs' encoder sums in the thread count's order, and a closed-loop episode
     # follows every last bit: at another count the episodes are not the stage's
@@ -98,13 +127,25 @@ def main() -> None:
             for task, e in zip(tasks, episodes, strict=True)
         ]
 
-    pairs = Counter()  # (trial outcome, re-trial as run, re-trial told the opposite)
+    def edges(episodes) -> int:
+        return sum(
+            on_another_edge(task, e.infos["episode_facts"][-1])
+            for task, e in zip(tasks, episodes, strict=True)
+        )
+
+    given_name = "told the opposite" if args.given == "opposite" else "after the expert's"
+    pairs = Counter()  # (trial outcome, re-trial as run, re-trial given the other trial)
+    wrong_edges = Counter()
     try:
         for policies, seeds in per_seed(inputs, params, setting.demos.task_ids, METHODS):
             run = run_meta_test(
                 setting.suite, setting.envs, setting.demos, policies, seeds, include_expert=False
             )
             trials = pad_episodes(run.episodes["wtl_trial"], setting.suite.policy_view)
+            if args.given == "expert":
+                trials = pad_episodes(expert_trials(setting, seeds), setting.suite.policy_view)
+            else:
+                trials = flipped(trials)
             told = run_meta_test(
                 setting.suite,
                 setting.envs,
@@ -112,7 +153,10 @@ def main() -> None:
                 {"wtl": policies["wtl"]},
                 seeds,
                 include_expert=False,
-                trials=flipped(trials),
+                trials=trials,
+            )
+            wrong_edges.update(
+                {"as run": edges(run.episodes["wtl"]), "given": edges(told.episodes["wtl"])}
             )
             pairs.update(
                 zip(
@@ -128,7 +172,7 @@ def main() -> None:
     total = sum(pairs.values())
     print(f"{args.rollouts}: {total} trial / re-trial pairs")
     print("  re-trial outcomes (missed / wrong / success) by the trial's outcome:")
-    print(f"  {'trial':<16} {'n':>4}   {'as run':>15}   {'told the opposite':>17}   changed")
+    print(f"  {'trial':<16} {'n':>4}   {'as run':>15}   {given_name:>17}   changed")
     for trial in OUTCOMES:
         rows = {k: v for k, v in pairs.items() if k[0] == trial}
         n = sum(rows.values())
@@ -141,7 +185,11 @@ def main() -> None:
         )
     run_rate = sum(v for k, v in pairs.items() if k[1] == "success") / total
     told_rate = sum(v for k, v in pairs.items() if k[2] == "success") / total
-    print(f"  re-trial success: {run_rate:.3f} as run, {told_rate:.3f} told the opposite")
+    print(f"  re-trial success: {run_rate:.3f} as run, {told_rate:.3f} {given_name}")
+    print(
+        "  pick and place on another edge than the demo's: "
+        f"{wrong_edges['as run']} as run, {wrong_edges['given']} {given_name}"
+    )
 
 
 if __name__ == "__main__":

@@ -261,6 +261,45 @@ def test_edge_probe_reads_the_demos_edge_from_the_demo_part_of_the_context(smoke
     assert not np.allclose(context[:, embedding.shape[1] :], 0)
 
 
+def test_trial_signal_reproduces_the_stage_and_gives_the_expert_the_trials_layouts(
+    smoke_pipeline,
+):
+    """benchmarks/trial_signal.py re-runs Algorithm 2 as the rollouts stage ran it (pi_II's
+    re-trials succeed and fail in the dataset's order), and ``--given expert`` runs the expert
+    where pi_I's trials ran (the same first observation, task by task), succeeding."""
+    import sys
+
+    from conftest import ROOT
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from trial_signal import METHODS, expert_trials, inputs_of, per_seed
+
+    from pipeline.meta_test import run_meta_test
+    from pipeline.stages.meta_test_rollouts import _setting, _uses_images
+    from pipeline.viz import DatasetView, trial_pairs
+
+    _, _, paths = smoke_pipeline
+    root = paths["gripper_rollouts"]
+    inputs, params = inputs_of(root)
+    setting = _setting(params, inputs, _uses_images(inputs, METHODS))
+    view = DatasetView.open(root)
+    stored = [bool(view.bank.success[r]) for _, r in trial_pairs(view)]
+    rerun = []
+    try:
+        for policies, seeds in per_seed(inputs, params, setting.demos.task_ids, METHODS):
+            run = run_meta_test(
+                setting.suite, setting.envs, setting.demos, policies, seeds, include_expert=False
+            )
+            rerun += [bool(e.success) for e in run.episodes["wtl"]]
+            expert = expert_trials(setting, seeds)
+            for trial, shown in zip(run.episodes["wtl_trial"], expert, strict=True):
+                np.testing.assert_array_equal(trial.observations[0], shown.observations[0])
+            assert all(e.success for e in expert)
+    finally:
+        setting.envs.close()
+    assert rerun == stored and len(stored) > 0
+
+
 def test_trial_choices_counts_the_trials_of_both_datasets(smoke_pipeline, capsys):
     import sys
 
