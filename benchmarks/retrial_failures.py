@@ -89,18 +89,26 @@ def row_names(view: DatasetView) -> dict[int, list[str]]:
     return names
 
 
+def placed_elsewhere(facts: np.ndarray, slot: int, edge: str) -> str | None:
+    """The edges (``a+b``) a pick-and-place episode put object ``slot`` down on, where that
+    is not ``edge``; None where it put it on ``edge`` or nowhere."""
+    placed = facts[PLACED].reshape(2, len(EDGES))[slot]
+    if not placed.any() or placed[EDGES.index(edge)]:
+        return None
+    return "+".join(EDGES[i] for i in np.flatnonzero(placed))
+
+
 def wrong_edges(view: DatasetView, slots: np.ndarray, facts: np.ndarray) -> dict[str, Counter]:
     """Row -> counts of ``demo's edge -> edges touched`` over the pick-and-place episodes that
     put the target object down on an edge but not on the demo's."""
     edges: dict[str, Counter] = {}
     for e, names in row_names(view).items():
         task = view.task(e).facts
-        if task["family"] != "pick_place" or view.bank.success[e]:
+        if task["family"] != "pick_place":
             continue
-        placed = facts[e][PLACED].reshape(2, len(EDGES))[int(slots[e])]
-        if not placed.any():
+        touched = placed_elsewhere(facts[e], int(slots[e]), task["edge"])
+        if touched is None:
             continue
-        touched = "+".join(EDGES[i] for i in np.flatnonzero(placed))
         for name in names:
             edges.setdefault(name, Counter())[f"{task['edge']} -> {touched}"] += 1
     return edges

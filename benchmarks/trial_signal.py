@@ -31,9 +31,9 @@ from pathlib import Path
 import numpy as np
 import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
+from retrial_failures import placed_elsewhere
 
-from env.gripper.outcomes import OUTCOMES, PLACED
-from env.gripper.scene import EDGES
+from env.gripper.outcomes import OUTCOMES
 from pipeline.checkpoints import resolve_device
 from pipeline.meta_test import ProtocolSeeds, pad_episodes, protocol_seeds, run_meta_test
 from pipeline.stages.meta_test_rollouts import (
@@ -68,11 +68,10 @@ def expert_trials(setting, seeds: ProtocolSeeds):
 
 def on_another_edge(task, facts: np.ndarray) -> bool:
     """A pick-and-place episode that put the target object down, but not on the demo's edge."""
+    target = task.target()
     if task.family != "pick_place":
         return False
-    target = task.target()
-    placed = facts[PLACED].reshape(2, len(EDGES))[target.slot]
-    return bool(placed.any() and not placed[EDGES.index(target.edge)])
+    return placed_elsewhere(facts, target.slot, target.edge) is not None
 
 
 def inputs_of(rollouts: Path) -> tuple[dict[str, Path], RolloutsParams]:
