@@ -112,6 +112,11 @@ def main() -> None:
     for root in args.policies:
         for seed, path in seed_paths(root).items():
             policy = load_policy(path)
+            if policy.config.demo_embedding != "temporal_conv":
+                raise SystemExit(
+                    f"{path}: demo_embedding {policy.config.demo_embedding!r}; the probe reads "
+                    "a temporal-conv demo embedding (MIL, pi_I, pi_II)"
+                )
             features = {s: demo_embeddings(policy, bank, demos[s][0]) for s in SPLITS}
             report(f"{policy.name} ({root.parent.name})", str(seed), features)
 

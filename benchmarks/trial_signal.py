@@ -68,9 +68,9 @@ def expert_trials(setting, seeds: ProtocolSeeds):
 
 def on_another_edge(task, facts: np.ndarray) -> bool:
     """A pick-and-place episode that put the target object down, but not on the demo's edge."""
-    target = task.target()
     if task.family != "pick_place":
         return False
+    target = task.target()
     return placed_elsewhere(facts, target.slot, target.edge) is not None
 
 
@@ -140,11 +140,10 @@ def main() -> None:
             run = run_meta_test(
                 setting.suite, setting.envs, setting.demos, policies, seeds, include_expert=False
             )
-            trials = pad_episodes(run.episodes["wtl_trial"], setting.suite.policy_view)
             if args.given == "expert":
                 trials = pad_episodes(expert_trials(setting, seeds), setting.suite.policy_view)
             else:
-                trials = flipped(trials)
+                trials = flipped(pad_episodes(run.episodes["wtl_trial"], setting.suite.policy_view))
             told = run_meta_test(
                 setting.suite,
                 setting.envs,

@@ -218,9 +218,8 @@ def test_retrial_failures_counts_each_step_of_the_task_from_the_rollouts(smoke_p
     key = f"{demo_edge} -> {other}"
     for name in row_names(view)[e]:
         assert after[name][key] == edges.get(name, {}).get(key, 0) + 1
-    assert sum(map(sum, (c.values() for c in after.values()))) == sum(
-        map(sum, (c.values() for c in edges.values()))
-    ) + len(row_names(view)[e])
+    total = [sum(sum(c.values()) for c in t.values()) for t in (edges, after)]
+    assert total[1] == total[0] + len(row_names(view)[e])
 
 
 def test_edge_probe_reads_the_demos_edge_from_the_demo_part_of_the_context(smoke_pipeline):
