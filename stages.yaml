@@ -156,6 +156,9 @@ stages:
       # 0.511 against 0.469 (+0.042 [-0.040, +0.133];
       # docs/meta_val/gripper_mil_trial_emb64_retrial16k.json)
       policy_config: {<<: *gripper_policy, demo_embedding: temporal_conv, embedding_dim: 64}
+      # the weights' moving average, pi_II's setting (below), tried for MIL at stop 57: 0.519
+      # against 0.511 (+0.008 [-0.012, +0.030]; docs/meta_val/gripper_mil_ema.json)
+      ema_decay: 0.999
 
   gripper_mil_maml:
     fn: train_policy
@@ -227,8 +230,14 @@ stages:
       # at stop 56 against 0.779 with FiLM from the trial and 0.716 with the trial dropped
       # from 25% of rows (gripper_retrial_film_dropout.json, its .patch unmerged), and the
       # trial's convolution over its demo embedding against 0.706 over demo steps
-      # (trial_conv_demo: steps; gripper_retrial_conv_steps.json)
+      # (trial_conv_demo: steps; gripper_retrial_conv_steps.json); at stop 57 against 0.765
+      # with AdamW's weight decay 0.1 (gripper_retrial_ema_wd.json)
       lr: 0.001
+      # the checkpoints saved are the weights' moving average (decay 0.999 a step: about the
+      # last 1,000 of 8,000 steps), chosen on meta_val at stop 57: WTL 0.793 against 0.784
+      # (+0.009 [-0.012, +0.031]; docs/meta_val/gripper_retrial_ema_wd.json). Not in the
+      # presets below that train pi_II their own way (a short run keeps its first weights)
+      ema_decay: 0.999
       policy_config:
         <<: *gripper_policy
         demo_embedding: temporal_conv
@@ -470,11 +479,12 @@ presets:
         mdn_components: 20
         keypoints: 16
         subsample_length: 20
-    gripper_mil: {<<: *vision_train, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
+    gripper_mil: {<<: *vision_train, ema_decay: 0, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
     gripper_wtl_trial: {<<: *vision_train, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
     gripper_trials: {trials_per_task: 1, batch_envs: 16}
     gripper_wtl:
       <<: *vision_train
+      ema_decay: 0
       policy_config:
         <<: *vision_policy
         demo_embedding: temporal_conv
@@ -510,6 +520,7 @@ presets:
       # the paper's Table 2 sweep (K x lr) on this preset's meta_val, as pi_II's: 0.512
       # against 0.438 at lr 3.16e-3 K 10 (docs/meta_val/vision_cpu_table2_sweep.json)
       lr: 0.001
+      ema_decay: 0
       policy_config: {<<: *keypoint_policy, demo_embedding: temporal_conv}
     # pi_I's settings here are MIL's, so its training made MIL's weights byte for byte:
     # trials and rollouts take pi_I from gripper_wtl_trial_of_mil (MIL's checkpoints,
@@ -532,6 +543,7 @@ presets:
       # sweep from scratch: 0.675 at 3.16e-3 against 0.525 at 1e-3 (vision_cpu_table2_sweep)
       deps: {demos: gripper_keypoint_demos, init: gripper_wtl_trial_of_mil}
       lr: 0.001
+      ema_decay: 0
       policy_config:
         <<: *keypoint_policy
         demo_embedding: temporal_conv
@@ -588,11 +600,12 @@ presets:
         image_key: observation.images.scene
         state_dims: [0, 1, 2, 3, 4, 5, 6]
         mdn_components: 20
-    gripper_mil: {<<: *vision_paper_train, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
+    gripper_mil: {<<: *vision_paper_train, ema_decay: 0, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
     gripper_wtl_trial: {<<: *vision_paper_train, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
     gripper_trials: {trials_per_task: 1, batch_envs: 32}
     gripper_wtl:
       <<: *vision_paper_train
+      ema_decay: 0
       policy_config:
         <<: *vision_paper_policy
         demo_embedding: temporal_conv
@@ -635,11 +648,11 @@ presets:
     gripper_demos: {extra_train_tasks: 0}
     gripper_bc: &gripper_paper
       {steps: 500000, batch_tasks: 8, target_steps: 40, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 5000}
-    gripper_mil: *gripper_paper
+    gripper_mil: {<<: *gripper_paper, ema_decay: 0}
     gripper_mil_maml: *gripper_paper
     gripper_wtl_trial: *gripper_paper
     gripper_trials: {trials_per_task: 1}
-    gripper_wtl: *gripper_paper
+    gripper_wtl: {<<: *gripper_paper, ema_decay: 0}
     gripper_rollouts: {repeats: 1}   # the paper's one run of Algorithm 2 per task
     # all 40 meta-test tasks, 4 agents per task (appendix C.4), up to 3,000 trials each
     gripper_sac_finetune:

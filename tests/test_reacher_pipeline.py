@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+import torch
 from conftest import remake_stage, run_stage_again
 
 from pipeline.cli import main
@@ -252,3 +253,29 @@ def test_repeated_rollouts_run_algorithm_2_again_in_layouts_of_their_own(smoke_p
     _, _, cells = outcome_matrix(DatasetView.open(out))
     assert len(players) == sum(min(len(pairs), 8) for pairs in cells.values())
     assert any(p.endswith("_repeat_1") for p in players)
+
+
+def test_weight_average_and_weight_decay_change_only_what_they_say(smoke_pipeline, tmp_path):
+    """``ema_decay``: the same training (the same loss log), and every checkpoint saved
+    (final and snapshots) is the weights' moving average, not the weights as trained;
+    ``weight_decay``: AdamW, so another training."""
+    from safetensors.torch import load_file
+
+    def trained(name: str, **params) -> tuple[list[dict], str]:
+        run_stage_again(smoke_pipeline, "reacher_wtl", tmp_path / name, 1, **params)
+        seed = tmp_path / name / "seed_0"
+        dirs = [seed, *sorted((seed / "snapshots").glob("step_*"))]
+        return [load_file(d / "model.safetensors") for d in dirs], (
+            seed / "train_log.csv"
+        ).read_text()
+
+    plain, plain_log = trained("plain")
+    averaged, averaged_log = trained("ema", ema_decay=0.9)
+    _, decayed_log = trained("wd", weight_decay=0.5)
+    assert averaged_log == plain_log
+    assert decayed_log != plain_log
+    assert len(plain) == len(averaged) > 1
+    for as_trained, average in zip(plain, averaged, strict=True):
+        assert as_trained.keys() == average.keys()
+        moved = [k for k in as_trained if not torch.equal(as_trained[k], average[k])]
+        assert moved and all(as_trained[k].is_floating_point() for k in moved)

@@ -214,6 +214,8 @@ def test_leftovers_of_a_killed_pull_are_removed(tmp_path):
         ("train_policy", "{policy: bc, lr_schedule: cosinee}", "one of 'constant', 'cosine'"),
         ("train_policy", "{policy: bc, device: tpu}", "device: expected str (matching"),
         ("train_policy", "{policy: bc, lr: 0}", "lr: expected float (> 0)"),
+        ("train_policy", "{policy: bc, ema_decay: 1}", "ema_decay: must be below 1"),
+        ("train_policy", "{policy: bc, weight_decay: -1}", "weight_decay: expected float (>= 0)"),
         ("train_policy", "{policy: bc, policy_config: {hidden: [8]}}", "policy_config.hidden"),
         ("meta_test_rollouts", "{split: meta_tset}", "split: expected one of 'meta_train'"),
         ("reacher_demos", "{n_train_tasks: 0}", "n_train_tasks: expected int (>= 1)"),

@@ -1,8 +1,10 @@
 """Meta-training stages: BC, MIL and the WTL trial policy from demos; pi_II from trials too.
 
 The loop is the whole algorithm: sample a batch of tasks (pipeline.meta_batches), Adam step on
-the policy's loss, log. One checkpoint per training seed, in ``seed_<s>/`` (LeRobot's
-``save_pretrained``: config.json + model.safetensors), with snapshots for the learning curve.
+the policy's loss (AdamW with ``weight_decay``), log. One checkpoint per training seed, in
+``seed_<s>/`` (LeRobot's ``save_pretrained``: config.json + model.safetensors), with snapshots
+for the learning curve: the weights as trained, or with ``ema_decay`` their moving average
+(torch's ``AveragedModel``).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 import torch
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
 from pipeline.checkpoints import resolve_device, seed_paths
 from pipeline.data_parallel import SINGLE_PROCESS, DataParallel, launch
@@ -29,6 +32,7 @@ from pipeline.seeds import small_seed, stream_rng
 from pipeline.tasks import read_tasks
 from pipeline.typecheck import (
     Above,
+    AtLeast,
     Count,
     Device,
     FieldError,
@@ -60,6 +64,11 @@ class TrainParams:
     batch_tasks: Positive = 100
     lr: Annotated[float, Above(0)] = 1e-3
     lr_schedule: Literal["constant", "cosine"] = "constant"  # cosine: decays to 0 over the run
+    # AdamW's decoupled weight decay (0: plain Adam, as the paper)
+    weight_decay: Annotated[float, AtLeast(0)] = 0.0
+    # the checkpoints saved are an exponential moving average of the weights with this decay
+    # per step (0: the weights as trained, as the paper)
+    ema_decay: Annotated[float, AtLeast(0)] = 0.0
     seeds: Seeds = field(default_factory=lambda: [0])
     snapshots: Count = 5  # evenly spaced checkpoints for the learning curve (0: final only)
     target_steps: Count = 0  # imitation steps per target demo (0: the policy's subsample U)
@@ -83,6 +92,8 @@ class TrainParams:
             raise FieldError(f"policy_config.{err.key}", err.message) from None
         except ValueError as err:
             raise FieldError("policy_config", str(err)) from None
+        if self.ema_decay >= 1:
+            raise FieldError("ema_decay", f"must be below 1 (1 never moves), got {self.ema_decay}")
         if self.batch_tasks % self.data_parallel:
             raise FieldError(
                 "data_parallel",
@@ -246,7 +257,19 @@ def train_seed(
         warm_start(policy, _init_weights(data.init, seed, device))
     sampler = data.make_sampler(policy.config, seed)
     model = parallel.wrap(policy)  # what computes the loss (DDP-wrapped under accelerate)
-    optimizer = torch.optim.Adam(policy.parameters(), lr=params.lr)
+    optimizer = (
+        torch.optim.AdamW(policy.parameters(), lr=params.lr, weight_decay=params.weight_decay)
+        if params.weight_decay
+        else torch.optim.Adam(policy.parameters(), lr=params.lr)
+    )
+    # what is saved: the weights as trained, or their moving average (buffers, the
+    # normalisers' fixed stats, are copied once)
+    average = (
+        AveragedModel(policy, multi_avg_fn=get_ema_multi_avg_fn(params.ema_decay))
+        if params.ema_decay
+        else None
+    )
+    saved = policy if average is None else average.module
     schedule = (
         torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, params.steps)
         if params.lr_schedule == "cosine"
@@ -264,6 +287,8 @@ def train_seed(
         loss.backward()
         torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
         optimizer.step()
+        if average is not None:
+            average.update_parameters(policy)
         if schedule is not None:
             schedule.step()
         window.append(parallel.mean(logged["loss"]))  # (float(loss) would sync a GPU again)
@@ -279,11 +304,11 @@ def train_seed(
             }
             window = []
         if parallel.is_main and step in keep and step != params.steps:
-            policy.save_pretrained(out / "snapshots" / f"step_{step:07d}")
+            saved.save_pretrained(out / "snapshots" / f"step_{step:07d}")
         progress(1, **postfix)
     wall = time.perf_counter() - started
     if parallel.is_main:
-        _save_seed(policy, out, params.steps in keep, params.steps, log_rows)
+        _save_seed(saved, out, params.steps in keep, params.steps, log_rows)
     return {
         "final_loss": log_rows[-1]["loss"],
         "timing": {"wall_s": round(wall, 3), "steps_per_s": round(params.steps / wall, 1)},
