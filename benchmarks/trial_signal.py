@@ -13,10 +13,14 @@ told the opposite, it should do the opposite.
 
 ``--given expert`` gives pi_II the scripted expert's episode in the trial's own layout (its
 reset seed) in place of pi_I's trial: a successful trial that does the task exactly, so a
-re-trial that still fails did not follow it. The pick-and-place re-trials that put the
-right object on another edge than the demo's are counted both ways.
+re-trial that still fails did not follow it. ``--given expert_demo`` keeps pi_I's trial and
+gives that same expert episode as the demo instead, to pi_II and (as the control) to MIL: a
+demo in the layout the re-trial is scored in, so a policy that still misses the edge does
+not read it from a demo even there. The pick-and-place episodes that put the right object
+on another edge than the demo's are counted both ways.
 
-    uv run python benchmarks/trial_signal.py OUT/gripper_rollouts/<version> [--given expert]
+    uv run python benchmarks/trial_signal.py OUT/gripper_rollouts/<version> \
+        [--given opposite|expert|expert_demo]
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-from collections import Counter
+from collections import Counter, defaultdict
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -33,9 +37,16 @@ import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
 from retrial_failures import placed_elsewhere
 
-from env.gripper.outcomes import OUTCOMES
+from env.gripper.outcomes import OUTCOMES, PLACED
+from env.gripper.scene import EDGES
 from pipeline.checkpoints import resolve_device
-from pipeline.meta_test import ProtocolSeeds, pad_episodes, protocol_seeds, run_meta_test
+from pipeline.meta_test import (
+    Demos,
+    ProtocolSeeds,
+    pad_episodes,
+    protocol_seeds,
+    run_meta_test,
+)
 from pipeline.stages.meta_test_rollouts import (
     RolloutsParams,
     _setting,
@@ -64,6 +75,34 @@ def expert_trials(setting, seeds: ProtocolSeeds):
     at_trials = dataclasses.replace(seeds, final=seeds.trial)
     run = run_meta_test(setting.suite, setting.envs, setting.demos, {}, at_trials)
     return run.episodes["expert"]
+
+
+def demos_in_trial_layout(setting, seeds: ProtocolSeeds) -> Demos:
+    """The tasks' demos with the expert's episodes in the trials' layouts as their episodes."""
+    shown = pad_episodes(expert_trials(setting, seeds), setting.suite.policy_view)
+    return dataclasses.replace(setting.demos, episodes=shown)
+
+
+PLACEMENTS = (
+    "right object, demo's edge",
+    "right object, other edge",
+    "other object, demo's edge",
+    "other object, other edge",
+    "nothing placed",
+)
+
+
+def placement(task, facts: np.ndarray) -> str:
+    """Which object a pick-and-place episode put down (the target or the other) and whether
+    on the demo's edge: the edge read apart from the object."""
+    placed = facts[PLACED].reshape(2, len(EDGES))
+    slot = task.target().slot
+    edge = EDGES.index(task.target().edge)
+    for which, row in (("right object", placed[slot]), ("other object", placed[1 - slot])):
+        if row.any():
+            where = "demo's edge" if row[edge] else "other edge"
+            return f"{which}, {where}"
+    return "nothing placed"
 
 
 def on_another_edge(task, facts: np.ndarray) -> bool:
@@ -104,9 +143,10 @@ def main() -> None:
     )
     parser.add_argument(
         "--given",
-        choices=["opposite", "expert"],
+        choices=["opposite", "expert", "expert_demo"],
         default="opposite",
-        help="pi_II's second trial: pi_I's told the opposite, or the expert's in its layout",
+        help="pi_II's second run: after pi_I's trial told the opposite, after the expert's in "
+        "the trial's layout, or after pi_I's trial with that expert episode as the demo",
     )
     args = parser.parse_args()
     # the keypoint envs' encoder sums in the thread count's order, and a closed-loop episode
@@ -126,36 +166,85 @@ def main() -> None:
             for task, e in zip(tasks, episodes, strict=True)
         ]
 
+    def pick_place_successes(episodes) -> int:
+        return sum(
+            bool(e.success)
+            for task, e in zip(tasks, episodes, strict=True)
+            if task.family == "pick_place"
+        )
+
+    def placed_where(episodes) -> list[str]:
+        return [
+            placement(task, e.infos["episode_facts"][-1])
+            for task, e in zip(tasks, episodes, strict=True)
+            if task.family == "pick_place"
+        ]
+
     def edges(episodes) -> int:
         return sum(
             on_another_edge(task, e.infos["episode_facts"][-1])
             for task, e in zip(tasks, episodes, strict=True)
         )
 
-    given_name = "told the opposite" if args.given == "opposite" else "after the expert's"
+    given_name = {
+        "opposite": "told the opposite",
+        "expert": "after the expert's",
+        "expert_demo": "expert's as demo",
+    }[args.given]
+    methods = [*METHODS, "mil"] if args.given == "expert_demo" else METHODS
     pairs = Counter()  # (trial outcome, re-trial as run, re-trial given the other trial)
     wrong_edges = Counter()
+    mil = Counter()  # --given expert_demo: MIL's successes and wrong edges, both ways
+    placements: dict[tuple[str, str], Counter] = defaultdict(Counter)  # (method, run): counts
     try:
-        for policies, seeds in per_seed(inputs, params, setting.demos.task_ids, METHODS):
+        for policies, seeds in per_seed(inputs, params, setting.demos.task_ids, methods):
             run = run_meta_test(
                 setting.suite, setting.envs, setting.demos, policies, seeds, include_expert=False
             )
-            if args.given == "expert":
-                trials = pad_episodes(expert_trials(setting, seeds), setting.suite.policy_view)
-            else:
-                trials = flipped(pad_episodes(run.episodes["wtl_trial"], setting.suite.policy_view))
+            demos, again = setting.demos, {"wtl": policies["wtl"]}
+            shown = (
+                expert_trials(setting, seeds)
+                if args.given == "expert"
+                else run.episodes["wtl_trial"]
+            )
+            trials = pad_episodes(shown, setting.suite.policy_view)
+            if args.given == "opposite":
+                trials = flipped(trials)
+            elif args.given == "expert_demo":
+                demos, again["mil"] = demos_in_trial_layout(setting, seeds), policies["mil"]
             told = run_meta_test(
                 setting.suite,
                 setting.envs,
-                setting.demos,
-                {"wtl": policies["wtl"]},
+                demos,
+                again,
                 seeds,
                 include_expert=False,
                 trials=trials,
             )
             wrong_edges.update(
-                {"as run": edges(run.episodes["wtl"]), "given": edges(told.episodes["wtl"])}
+                {
+                    "as run": edges(run.episodes["wtl"]),
+                    "given": edges(told.episodes["wtl"]),
+                    "placed as run": pick_place_successes(run.episodes["wtl"]),
+                    "placed given": pick_place_successes(told.episodes["wtl"]),
+                    "n": sum(task.family == "pick_place" for task in tasks),
+                }
             )
+            for name, policy_run in (("as run", run), (given_name, told)):
+                for method in again:
+                    placements[method, name].update(placed_where(policy_run.episodes[method]))
+            if "mil" in again:
+                mil.update(
+                    {
+                        "success as run": sum(e.success for e in run.episodes["mil"]),
+                        "success given": sum(e.success for e in told.episodes["mil"]),
+                        "edges as run": edges(run.episodes["mil"]),
+                        "edges given": edges(told.episodes["mil"]),
+                        "placed as run": pick_place_successes(run.episodes["mil"]),
+                        "placed given": pick_place_successes(told.episodes["mil"]),
+                        "n": len(run.episodes["mil"]),
+                    }
+                )
             pairs.update(
                 zip(
                     outcomes(run.episodes["wtl_trial"]),
@@ -185,9 +274,21 @@ def main() -> None:
     told_rate = sum(v for k, v in pairs.items() if k[2] == "success") / total
     print(f"  re-trial success: {run_rate:.3f} as run, {told_rate:.3f} {given_name}")
     print(
-        "  pick and place on another edge than the demo's: "
+        f"  pick and place, of {wrong_edges['n']}: successes {wrong_edges['placed as run']} as "
+        f"run, {wrong_edges['placed given']} {given_name}; on another edge than the demo's "
         f"{wrong_edges['as run']} as run, {wrong_edges['given']} {given_name}"
     )
+    print("  pick and place, what was put down where:")
+    print(f"  {'':<22}" + "".join(f"{p:>27}" for p in PLACEMENTS))
+    for (method, name), counts in placements.items():
+        print(f"  {method + ', ' + name:<22}" + "".join(f"{counts[p]:>27}" for p in PLACEMENTS))
+    if mil:
+        print(
+            f"  MIL: success {mil['success as run'] / mil['n']:.3f} as run, "
+            f"{mil['success given'] / mil['n']:.3f} {given_name}; pick and place successes "
+            f"{mil['placed as run']} as run, {mil['placed given']} {given_name}, on another "
+            f"edge {mil['edges as run']} as run, {mil['edges given']} {given_name}"
+        )
 
 
 if __name__ == "__main__":

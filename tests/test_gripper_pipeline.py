@@ -260,18 +260,48 @@ def test_edge_probe_reads_the_demos_edge_from_the_demo_part_of_the_context(smoke
     assert not np.allclose(context[:, embedding.shape[1] :], 0)
 
 
-def test_trial_signal_reproduces_the_stage_and_gives_the_expert_the_trials_layouts(
-    smoke_pipeline,
-):
-    """benchmarks/trial_signal.py re-runs Algorithm 2 as the rollouts stage ran it (pi_II's
-    re-trials succeed and fail in the dataset's order), and ``--given expert`` runs the expert
-    where pi_I's trials ran (the same first observation, task by task), succeeding."""
+def test_trial_signal_reads_the_placed_edge_apart_from_the_object():
+    """benchmarks/trial_signal.py's placement: which object went down, and on which edge."""
     import sys
 
     from conftest import ROOT
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
-    from trial_signal import METHODS, expert_trials, inputs_of, per_seed
+    from trial_signal import placement
+
+    from env.gripper.outcomes import PLACED
+    from env.gripper.scene import EDGES
+    from env.gripper.tasks import GripperTask
+
+    task = GripperTask("pick_place", 2, 0, demo_slot=1, layout_seed=0, edge="left")
+
+    def put(*placed: tuple[int, str]) -> np.ndarray:
+        facts = np.zeros(PLACED.stop)
+        for slot, edge in placed:
+            facts[PLACED.start + slot * len(EDGES) + EDGES.index(edge)] = 1.0
+        return facts
+
+    assert placement(task, put()) == "nothing placed"
+    assert placement(task, put((1, "left"))) == "right object, demo's edge"
+    assert placement(task, put((1, "near"))) == "right object, other edge"
+    assert placement(task, put((0, "left"))) == "other object, demo's edge"
+    assert placement(task, put((0, "right"))) == "other object, other edge"
+    assert placement(task, put((0, "left"), (1, "far"))) == "right object, other edge"
+
+
+def test_trial_signal_reproduces_the_stage_and_gives_the_expert_the_trials_layouts(
+    smoke_pipeline,
+):
+    """benchmarks/trial_signal.py re-runs Algorithm 2 as the rollouts stage ran it (pi_II's
+    re-trials succeed and fail in the dataset's order), and ``--given expert`` runs the expert
+    where pi_I's trials ran (the same first observation, task by task), succeeding;
+    ``--given expert_demo`` puts those episodes in the demos' place, task by task."""
+    import sys
+
+    from conftest import ROOT
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from trial_signal import METHODS, demos_in_trial_layout, expert_trials, inputs_of, per_seed
 
     from pipeline.meta_test import run_meta_test
     from pipeline.stages.meta_test_rollouts import _setting, _uses_images
@@ -294,6 +324,14 @@ def test_trial_signal_reproduces_the_stage_and_gives_the_expert_the_trials_layou
             for trial, shown in zip(run.episodes["wtl_trial"], expert, strict=True):
                 np.testing.assert_array_equal(trial.observations[0], shown.observations[0])
             assert all(e.success for e in expert)
+            shown = demos_in_trial_layout(setting, seeds)
+            assert shown.facts == setting.demos.facts
+            np.testing.assert_array_equal(shown.task_ids, setting.demos.task_ids)
+            for i, e in enumerate(expert):
+                np.testing.assert_array_equal(shown.episodes.lengths[i], e.length)
+                first = shown.episodes.states[i, 0]
+                assert not np.array_equal(first, setting.demos.episodes.states[i, 0])
+                np.testing.assert_allclose(first, e.observations[0][: first.shape[-1]])
     finally:
         setting.envs.close()
     assert rerun == stored and len(stored) > 0
