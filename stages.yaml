@@ -235,8 +235,9 @@ stages:
       lr: 0.001
       # the checkpoints saved are the weights' moving average (decay 0.999 a step: about the
       # last 1,000 of 8,000 steps), chosen on meta_val at stop 57: WTL 0.793 against 0.784
-      # (+0.009 [-0.012, +0.031]; docs/meta_val/gripper_retrial_ema_wd.json). Not in the
-      # presets below that train pi_II their own way (a short run keeps its first weights)
+      # (+0.009 [-0.012, +0.031]; docs/meta_val/gripper_retrial_ema_wd.json). Off (0) in the
+      # presets below that train pi_II their own way (a short run keeps its first weights);
+      # the smoke preset keeps it, so the tests run the default's path
       ema_decay: 0.999
       policy_config:
         <<: *gripper_policy

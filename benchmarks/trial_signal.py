@@ -166,13 +166,6 @@ def main() -> None:
             for task, e in zip(tasks, episodes, strict=True)
         ]
 
-    def pick_place_successes(episodes) -> int:
-        return sum(
-            bool(e.success)
-            for task, e in zip(tasks, episodes, strict=True)
-            if task.family == "pick_place"
-        )
-
     def placed_where(episodes) -> list[str]:
         return [
             placement(task, e.infos["episode_facts"][-1])
@@ -180,11 +173,22 @@ def main() -> None:
             if task.family == "pick_place"
         ]
 
-    def edges(episodes) -> int:
-        return sum(
-            on_another_edge(task, e.infos["episode_facts"][-1])
+    def tally(episodes) -> dict[str, int]:
+        """Successes, and on pick and place successes and right objects on another edge."""
+        pick_place = [
+            (e, task)
             for task, e in zip(tasks, episodes, strict=True)
-        )
+            if task.family == "pick_place"
+        ]
+        return {
+            "n": len(episodes),
+            "success": sum(bool(e.success) for e in episodes),
+            "pick_place": len(pick_place),
+            "placed": sum(bool(e.success) for e, _ in pick_place),
+            "elsewhere": sum(
+                on_another_edge(task, e.infos["episode_facts"][-1]) for e, task in pick_place
+            ),
+        }
 
     given_name = {
         "opposite": "told the opposite",
@@ -193,9 +197,9 @@ def main() -> None:
     }[args.given]
     methods = [*METHODS, "mil"] if args.given == "expert_demo" else METHODS
     pairs = Counter()  # (trial outcome, re-trial as run, re-trial given the other trial)
-    wrong_edges = Counter()
-    mil = Counter()  # --given expert_demo: MIL's successes and wrong edges, both ways
-    placements: dict[tuple[str, str], Counter] = defaultdict(Counter)  # (method, run): counts
+    # (method, "as run" or given_name) -> tally() summed, and the pick-and-place placements
+    tallies: dict[tuple[str, str], Counter] = defaultdict(Counter)
+    placements: dict[tuple[str, str], Counter] = defaultdict(Counter)
     try:
         for policies, seeds in per_seed(inputs, params, setting.demos.task_ids, methods):
             run = run_meta_test(
@@ -221,30 +225,10 @@ def main() -> None:
                 include_expert=False,
                 trials=trials,
             )
-            wrong_edges.update(
-                {
-                    "as run": edges(run.episodes["wtl"]),
-                    "given": edges(told.episodes["wtl"]),
-                    "placed as run": pick_place_successes(run.episodes["wtl"]),
-                    "placed given": pick_place_successes(told.episodes["wtl"]),
-                    "n": sum(task.family == "pick_place" for task in tasks),
-                }
-            )
             for name, policy_run in (("as run", run), (given_name, told)):
                 for method in again:
+                    tallies[method, name].update(tally(policy_run.episodes[method]))
                     placements[method, name].update(placed_where(policy_run.episodes[method]))
-            if "mil" in again:
-                mil.update(
-                    {
-                        "success as run": sum(e.success for e in run.episodes["mil"]),
-                        "success given": sum(e.success for e in told.episodes["mil"]),
-                        "edges as run": edges(run.episodes["mil"]),
-                        "edges given": edges(told.episodes["mil"]),
-                        "placed as run": pick_place_successes(run.episodes["mil"]),
-                        "placed given": pick_place_successes(told.episodes["mil"]),
-                        "n": len(run.episodes["mil"]),
-                    }
-                )
             pairs.update(
                 zip(
                     outcomes(run.episodes["wtl_trial"]),
@@ -270,25 +254,19 @@ def main() -> None:
             f"  {trial:<16} {n:>4}   {' / '.join(map(str, as_run)):>15}   "
             f"{' / '.join(map(str, told)):>17}   {changed}"
         )
-    run_rate = sum(v for k, v in pairs.items() if k[1] == "success") / total
-    told_rate = sum(v for k, v in pairs.items() if k[2] == "success") / total
-    print(f"  re-trial success: {run_rate:.3f} as run, {told_rate:.3f} {given_name}")
-    print(
-        f"  pick and place, of {wrong_edges['n']}: successes {wrong_edges['placed as run']} as "
-        f"run, {wrong_edges['placed given']} {given_name}; on another edge than the demo's "
-        f"{wrong_edges['as run']} as run, {wrong_edges['given']} {given_name}"
-    )
+    for method in dict.fromkeys(m for m, _ in tallies):
+        run_tally, given_tally = tallies[method, "as run"], tallies[method, given_name]
+        print(
+            f"  {method}: success {run_tally['success'] / run_tally['n']:.3f} as run, "
+            f"{given_tally['success'] / given_tally['n']:.3f} {given_name}; pick and place "
+            f"(of {run_tally['pick_place']}) successes {run_tally['placed']} / "
+            f"{given_tally['placed']}, the right object on another edge than the demo's "
+            f"{run_tally['elsewhere']} / {given_tally['elsewhere']}"
+        )
     print("  pick and place, what was put down where:")
     print(f"  {'':<22}" + "".join(f"{p:>27}" for p in PLACEMENTS))
     for (method, name), counts in placements.items():
         print(f"  {method + ', ' + name:<22}" + "".join(f"{counts[p]:>27}" for p in PLACEMENTS))
-    if mil:
-        print(
-            f"  MIL: success {mil['success as run'] / mil['n']:.3f} as run, "
-            f"{mil['success given'] / mil['n']:.3f} {given_name}; pick and place successes "
-            f"{mil['placed as run']} as run, {mil['placed given']} {given_name}, on another "
-            f"edge {mil['edges as run']} as run, {mil['edges given']} {given_name}"
-        )
 
 
 if __name__ == "__main__":
