@@ -232,7 +232,8 @@ stages:
       # trial's convolution over its demo embedding against 0.706 over demo steps
       # (trial_conv_demo: steps; gripper_retrial_conv_steps.json); at stop 57 against 0.765
       # with AdamW's weight decay 0.1 (gripper_retrial_ema_wd.json) and against 0.758 with
-      # MIL's demo embedding, frozen (gripper_retrial_frozen_mil_demo.json, .patch unmerged)
+      # MIL's demo embedding, frozen, and 0.772 with it beside its own
+      # (gripper_retrial_{frozen,beside}_mil_demo.json, the .patch unmerged)
       lr: 0.001
       # the checkpoints saved are the weights' moving average (decay 0.999 a step: about the
       # last 1,000 of 8,000 steps), chosen on meta_val at stop 57: WTL 0.793 against 0.784
