@@ -35,7 +35,6 @@ from pathlib import Path
 import numpy as np
 import torch
 from lerobot.policies.pretrained import PreTrainedPolicy
-from retrial_failures import placed_elsewhere
 
 from env.gripper.outcomes import OUTCOMES, PLACED
 from env.gripper.scene import EDGES
@@ -90,6 +89,7 @@ PLACEMENTS = (
     "other object, other edge",
     "nothing placed",
 )
+ELSEWHERE = PLACEMENTS[1]  # the right object put down, but not on the demo's edge
 
 
 def placement(task, facts: np.ndarray) -> str:
@@ -103,14 +103,6 @@ def placement(task, facts: np.ndarray) -> str:
             where = "demo's edge" if row[edge] else "other edge"
             return f"{which}, {where}"
     return "nothing placed"
-
-
-def on_another_edge(task, facts: np.ndarray) -> bool:
-    """A pick-and-place episode that put the target object down, but not on the demo's edge."""
-    if task.family != "pick_place":
-        return False
-    target = task.target()
-    return placed_elsewhere(facts, target.slot, target.edge) is not None
 
 
 def inputs_of(rollouts: Path) -> tuple[dict[str, Path], RolloutsParams]:
@@ -166,29 +158,16 @@ def main() -> None:
             for task, e in zip(tasks, episodes, strict=True)
         ]
 
-    def placed_where(episodes) -> list[str]:
-        return [
-            placement(task, e.infos["episode_facts"][-1])
-            for task, e in zip(tasks, episodes, strict=True)
-            if task.family == "pick_place"
-        ]
-
-    def tally(episodes) -> dict[str, int]:
-        """Successes, and on pick and place successes and right objects on another edge."""
-        pick_place = [
-            (e, task)
-            for task, e in zip(tasks, episodes, strict=True)
-            if task.family == "pick_place"
-        ]
-        return {
-            "n": len(episodes),
-            "success": sum(bool(e.success) for e in episodes),
-            "pick_place": len(pick_place),
-            "placed": sum(bool(e.success) for e, _ in pick_place),
-            "elsewhere": sum(
-                on_another_edge(task, e.infos["episode_facts"][-1]) for e, task in pick_place
-            ),
-        }
+    def tally(episodes) -> Counter:
+        """Episodes and successes; on pick and place also successes and what was put down
+        where (``placement``)."""
+        counts = Counter(n=len(episodes), success=sum(bool(e.success) for e in episodes))
+        for task, e in zip(tasks, episodes, strict=True):
+            if task.family == "pick_place":
+                counts["pick_place"] += 1
+                counts["placed"] += bool(e.success)
+                counts[placement(task, e.infos["episode_facts"][-1])] += 1
+        return counts
 
     given_name = {
         "opposite": "told the opposite",
@@ -197,9 +176,7 @@ def main() -> None:
     }[args.given]
     methods = [*METHODS, "mil"] if args.given == "expert_demo" else METHODS
     pairs = Counter()  # (trial outcome, re-trial as run, re-trial given the other trial)
-    # (method, "as run" or given_name) -> tally() summed, and the pick-and-place placements
-    tallies: dict[tuple[str, str], Counter] = defaultdict(Counter)
-    placements: dict[tuple[str, str], Counter] = defaultdict(Counter)
+    tallies: dict[tuple[str, str], Counter] = defaultdict(Counter)  # (method, run): tally()
     try:
         for policies, seeds in per_seed(inputs, params, setting.demos.task_ids, methods):
             run = run_meta_test(
@@ -228,7 +205,6 @@ def main() -> None:
             for name, policy_run in (("as run", run), (given_name, told)):
                 for method in again:
                     tallies[method, name].update(tally(policy_run.episodes[method]))
-                    placements[method, name].update(placed_where(policy_run.episodes[method]))
             pairs.update(
                 zip(
                     outcomes(run.episodes["wtl_trial"]),
@@ -261,11 +237,11 @@ def main() -> None:
             f"{given_tally['success'] / given_tally['n']:.3f} {given_name}; pick and place "
             f"(of {run_tally['pick_place']}) successes {run_tally['placed']} / "
             f"{given_tally['placed']}, the right object on another edge than the demo's "
-            f"{run_tally['elsewhere']} / {given_tally['elsewhere']}"
+            f"{run_tally[ELSEWHERE]} / {given_tally[ELSEWHERE]}"
         )
     print("  pick and place, what was put down where:")
     print(f"  {'':<22}" + "".join(f"{p:>27}" for p in PLACEMENTS))
-    for (method, name), counts in placements.items():
+    for (method, name), counts in tallies.items():
         print(f"  {method + ', ' + name:<22}" + "".join(f"{counts[p]:>27}" for p in PLACEMENTS))
 
 
