@@ -12,6 +12,10 @@ and rollouts are versioned datasets like the main pipeline's. ``stage.deps.role=
 rebinds an input instead (``null`` unbinds it): ``gripper_wtl.deps.init=gripper_mil`` starts
 pi_II from MIL's weights.
 
+``--split meta_train`` scores the variants on the tasks their policies trained on instead
+(the same protocol; how well the policies fit them, against meta_val: a generalisation gap, or
+none). Meta-test is never a choice.
+
 ``--sweep STAGE ...`` is the paper's Table 2 sweep (appendix C.2): per training stage, every
 (MDN components K, learning rate) of ``--components`` x ``--lrs`` (only the lrs where the
 stage's head has no K), each evaluated on that stage's own method; the same grid, steps and
@@ -44,6 +48,10 @@ from pipeline.seeds import stream_rng
 from pipeline.statistics import REPLICATES, paired_difference
 from pipeline.viz import DatasetView
 from pipeline.workers import unwind_on_sigterm, usable_cpus
+
+# the tasks a variant is scored on: meta_val chooses settings; meta_train tells how well the
+# policies fit the tasks they trained on (a generalisation gap, or none); meta-test never
+SPLITS = ("meta_val", "meta_train")
 
 
 @dataclass
@@ -94,12 +102,19 @@ def _merge(params: dict, overrides: dict) -> dict:
 
 
 def variant_spec(
-    spec: dict, target: str, variants: list[Variant], preset: str = "default"
+    spec: dict,
+    target: str,
+    variants: list[Variant],
+    preset: str = "default",
+    split: str = "meta_val",
 ) -> tuple[dict, list[str]]:
     """stages.yaml's content with each variant's stages added; returns it and the variants'
     scoring stages (in order). ``target`` is a scoring stage (its input: the rollouts).
     What a variant copies follows the graph as ``preset`` wires it (a preset may rebind a
-    stage's inputs: vision_cpu trains on the keypoint demos)."""
+    stage's inputs: vision_cpu trains on the keypoint demos). ``split``: the tasks the
+    variants' rollouts run on (``SPLITS``; never meta-test)."""
+    if split not in SPLITS:
+        raise SystemExit(f"--split: {split!r} is not one of {', '.join(SPLITS)} (never meta_test)")
     spec = copy.deepcopy(spec)
     stages, presets = spec["stages"], spec.get("presets") or {}
     if target not in stages:
@@ -151,7 +166,7 @@ def variant_spec(
                 stage["deps"] = {"rollouts": rollouts + suffix}
             stage["params"] = _merge(stage.get("params") or {}, overrides.get(name, {}))
             if name == rollouts:
-                stage["params"]["split"] = "meta_val"
+                stage["params"]["split"] = split
             if name == target:
                 stage["params"]["summary_recording"] = False
             stages[new] = stage
@@ -217,10 +232,12 @@ def run_variants(
     preset: str = "default",
     out: str = "outputs",
     jobs: int = 1,
+    split: str = "meta_val",
 ) -> dict[str, dict]:
-    """Run every variant's meta_val scoring (``jobs`` stages side by side, one torch thread
-    each, as ``wtl run``); returns {variant: its results file}."""
-    spec, scores = variant_spec(yaml.safe_load(Path(config).read_text()), target, variants, preset)
+    """Run every variant's scoring on ``split`` (``jobs`` stages side by side, one torch
+    thread each, as ``wtl run``); returns {variant: its results file}."""
+    text = Path(config).read_text()
+    spec, scores = variant_spec(yaml.safe_load(text), target, variants, preset, split)
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=".", delete=False) as f:
         yaml.safe_dump(spec, f, sort_keys=False)
         path = Path(f.name)
@@ -269,9 +286,9 @@ def table(runs: dict[str, dict]) -> dict[str, dict[str, dict]]:
     return out
 
 
-def print_table(rows: dict[str, dict[str, dict]], preset: str) -> None:
+def print_table(rows: dict[str, dict[str, dict]], preset: str, split: str = "meta_val") -> None:
     methods = sorted({m for row in rows.values() for m in row})
-    print(f"meta_val ({preset} preset): mean per method")
+    print(f"{split} ({preset} preset): mean per method")
     print(f"{'variant':<36}" + "".join(f"{m:>12}" for m in methods))
     for name, row in rows.items():
         print(
@@ -288,6 +305,9 @@ def main() -> None:
     parser.add_argument("--components", type=int, nargs="+", default=[10, 20])
     parser.add_argument("--lrs", type=float, nargs="+", default=[1e-3, 3.16e-3, 1e-2])
     parser.add_argument("--preset", default="default")
+    parser.add_argument(
+        "--split", choices=SPLITS, default="meta_val", help="the tasks scored (meta_val)"
+    )
     parser.add_argument("--out", default="outputs")
     parser.add_argument("-j", "--jobs", type=int, default=usable_cpus(), help="stages at once")
     parser.add_argument("--json", type=Path, help="also write the table here")
@@ -299,16 +319,18 @@ def main() -> None:
     variants += sweep_variants(spec, args.sweep, args.components, args.lrs)
     if not variants:
         raise SystemExit("give variants or --sweep STAGE ...")
-    runs = run_variants(variants, args.target, args.config, args.preset, args.out, args.jobs)
+    runs = run_variants(
+        variants, args.target, args.config, args.preset, args.out, args.jobs, args.split
+    )
     rows, paired = table(runs), paired_to_first(runs)
-    print_table(rows, args.preset)
+    print_table(rows, args.preset, args.split)
     first = next(iter(runs))
     for name, methods in paired.items():
         for m, d in methods.items():
             lo, hi = d["ci95"]
             print(f"{name} - {first} ({m}): {d['mean']:+.3f} [{lo:+.3f}, {hi:+.3f}]")
     if args.json:
-        body = {"preset": args.preset, "meta_val": rows, f"paired_to_{first}": paired}
+        body = {"preset": args.preset, args.split: rows, f"paired_to_{first}": paired}
         args.json.write_text(json.dumps(body, indent=1))
 
 

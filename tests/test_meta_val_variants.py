@@ -100,6 +100,17 @@ def test_a_variant_of_one_method_evaluates_and_copies_only_that_method():
     assert set(spec["stages"]["gripper_rollouts__w"]["deps"]) == {"demos", "wtl", "wtl_trial"}
 
 
+def test_a_variant_scores_the_training_tasks_on_request_and_never_meta_test():
+    """``--split meta_train``: the variant's rollouts run on the tasks its policies trained
+    on (a generalisation gap, or none); meta-test is refused by name."""
+    variant = Variant("fit", {}, ("wtl",))
+    spec, _ = variant_spec(SPEC, "gripper_eval", [variant], split="meta_train")
+    assert spec["stages"]["gripper_rollouts__fit"]["params"]["split"] == "meta_train"
+    assert spec["stages"]["gripper_rollouts"]["params"]["split"] == "meta_test"  # as declared
+    with pytest.raises(SystemExit, match="'meta_test' is not one of meta_val, meta_train"):
+        variant_spec(SPEC, "gripper_eval", [variant], split="meta_test")
+
+
 def test_a_variant_follows_the_presets_wiring(tmp_path):
     """vision_cpu trains on the keypoint demos (a preset's rebinding): a variant of the
     keypoint encoder copies everything between it and the meta_val rollouts."""
