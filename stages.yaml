@@ -233,7 +233,9 @@ stages:
       # (trial_conv_demo: steps; gripper_retrial_conv_steps.json); at stop 57 against 0.765
       # with AdamW's weight decay 0.1 (gripper_retrial_ema_wd.json) and against 0.758 with
       # MIL's demo embedding, frozen, and 0.772 with it beside its own
-      # (gripper_retrial_{frozen,beside}_mil_demo.json, the .patch unmerged)
+      # (gripper_retrial_{frozen,beside}_mil_demo.json, the .patch unmerged); at stop 58
+      # against 0.783 / 0.769 with noise of 5 mm / 1 cm on the hand's position in the
+      # imitation rows (gripper_retrial_state_noise.json, the .patch unmerged)
       lr: 0.001
       # the checkpoints saved are the weights' moving average (decay 0.999 a step: about the
       # last 1,000 of 8,000 steps), chosen on meta_val at stop 57: WTL 0.793 against 0.784
