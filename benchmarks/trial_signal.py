@@ -89,7 +89,9 @@ PLACEMENTS = (
     "other object, other edge",
     "nothing placed",
 )
-ELSEWHERE = PLACEMENTS[1]  # the right object put down, but not on the demo's edge
+# the task done (a pick-and-place success is the right object on the demo's edge), and the
+# right object put down, but not on the demo's edge
+DONE, ELSEWHERE = PLACEMENTS[:2]
 
 
 def placement(task, facts: np.ndarray) -> str:
@@ -159,13 +161,12 @@ def main() -> None:
         ]
 
     def tally(episodes) -> Counter:
-        """Episodes and successes; on pick and place also successes and what was put down
-        where (``placement``)."""
+        """Episodes and successes; on pick and place also what was put down where
+        (``placement``; its ``DONE`` row is the family's successes)."""
         counts = Counter(n=len(episodes), success=sum(bool(e.success) for e in episodes))
         for task, e in zip(tasks, episodes, strict=True):
             if task.family == "pick_place":
                 counts["pick_place"] += 1
-                counts["placed"] += bool(e.success)
                 counts[placement(task, e.infos["episode_facts"][-1])] += 1
         return counts
 
@@ -235,8 +236,8 @@ def main() -> None:
         print(
             f"  {method}: success {run_tally['success'] / run_tally['n']:.3f} as run, "
             f"{given_tally['success'] / given_tally['n']:.3f} {given_name}; pick and place "
-            f"(of {run_tally['pick_place']}) successes {run_tally['placed']} / "
-            f"{given_tally['placed']}, the right object on another edge than the demo's "
+            f"(of {run_tally['pick_place']}) successes {run_tally[DONE]} / "
+            f"{given_tally[DONE]}, the right object on another edge than the demo's "
             f"{run_tally[ELSEWHERE]} / {given_tally[ELSEWHERE]}"
         )
     print("  pick and place, what was put down where:")
