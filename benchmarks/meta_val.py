@@ -4,13 +4,13 @@ project chooses its settings, the same way for every method.
 A variant is a name, optionally ``@`` the methods to evaluate (``+``-separated), and its
 overrides (``stage.key=value``, nested keys with dots, values read as YAML). For each variant
 this declares, next to stages.yaml's stages, a copy of the target's rollouts stage with
-``split: meta_val`` that binds only the variant's methods (all of them by default), a copy of
-the scoring stage, and renamed copies (``<stage>__<variant>``) of the overridden stages and of
-everything between them and those rollouts. They run with the normal runner in the same
-output dir, so whatever a variant does not change is reused, and every variant's checkpoints
-and rollouts are versioned datasets like the main pipeline's. ``stage.deps.role=upstream``
-rebinds an input instead (``null`` unbinds it): ``gripper_wtl.deps.init=gripper_mil`` starts
-pi_II from MIL's weights.
+``split: meta_val`` (or ``--split``'s) that binds only the variant's methods (all of them by
+default), a copy of the scoring stage, and renamed copies (``<stage>__<variant>``) of the
+overridden stages and of everything between them and those rollouts. They run with the
+normal runner in the same output dir, so whatever a variant does not change is reused, and
+every variant's checkpoints and rollouts are versioned datasets like the main pipeline's.
+``stage.deps.role=upstream`` rebinds an input instead (``null`` unbinds it):
+``gripper_wtl.deps.init=gripper_mil`` starts pi_II from MIL's weights.
 
 ``--split meta_train`` scores the variants on the tasks their policies trained on instead
 (the same protocol; how well the policies fit them, against meta_val: a generalisation gap, or
@@ -273,7 +273,7 @@ def paired_to_first(runs: dict[str, dict], replicates: int = REPLICATES) -> dict
 
 
 def table(runs: dict[str, dict]) -> dict[str, dict[str, dict]]:
-    """{variant: {method: {mean, ci95}}} of the variants' meta_val results."""
+    """{variant: {method: {mean, ci95}}} of the variants' results (on ``--split``'s tasks)."""
     out = {}
     for name, variant_run in runs.items():
         result = variant_run["results"]
