@@ -159,6 +159,9 @@ stages:
       # the weights' moving average, pi_II's setting (below), tried for MIL at stop 57: 0.519
       # against 0.511 (+0.008 [-0.012, +0.030]; docs/meta_val/gripper_mil_ema.json)
       ema_decay: 0.999
+      # DAgger (the expert's labels of MIL's own meta-train episodes, half of each batch),
+      # tried with pi_II's at stop 59: 0.428 against 0.519 (-0.091 [-0.218, +0.036];
+      # docs/meta_val/gripper_dagger.json, the .patch unmerged)
 
   gripper_mil_maml:
     fn: train_policy
@@ -235,7 +238,10 @@ stages:
       # MIL's demo embedding, frozen, and 0.772 with it beside its own
       # (gripper_retrial_{frozen,beside}_mil_demo.json, the .patch unmerged); at stop 58
       # against 0.783 / 0.769 with noise of 5 mm / 1 cm on the hand's position in the
-      # imitation rows (gripper_retrial_state_noise.json, the .patch unmerged)
+      # imitation rows (gripper_retrial_state_noise.json, the .patch unmerged); at stop 59
+      # against DAgger, half of each batch from the expert's labels of pi_II's own meta-train
+      # episodes: 0.642; 0.587 with the fingers' label pi_II's own, 0.644 with a tolerant
+      # labeller (gripper_dagger.json, the .patch unmerged)
       lr: 0.001
       # the checkpoints saved are the weights' moving average (decay 0.999 a step: about the
       # last 1,000 of 8,000 steps), chosen on meta_val at stop 57: WTL 0.793 against 0.784
