@@ -110,6 +110,8 @@ stages:
       # 3 more meta-train tasks per (set, family, type), both demo slots shown: without them
       # a policy can memorise each training set's task type instead of reading the trial
       extra_train_tasks: 3
+      # DART (5 mm of noise executed by the meta-train demos) tied WTL on meta_val and gained
+      # MIL +0.032: not merged yet (docs/meta_val/gripper_dart.patch, docs/gripper_results.md)
       seed: 0
 
   # The gripper suite with state observations (paper section 4.2): the paper's architecture

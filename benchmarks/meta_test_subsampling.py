@@ -20,21 +20,16 @@ per method on the same tasks and seeds. Only acting changes: nothing is retraine
 from __future__ import annotations
 
 import argparse
-import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-import torch
 
 import policies.contextual.context as context
-from benchmarks.trial_signal import inputs_of, per_seed
-from pipeline.meta_test import run_meta_test
-from pipeline.seeds import stream_rng
-from pipeline.stages.meta_test_rollouts import _setting, _uses_images
-from pipeline.statistics import REPLICATES, paired_difference
+from benchmarks.acting_variants import report_differences, successes_under
 from policies.blocks.subsample import evenly_spaced
 
-METHODS = ["mil", "wtl_trial", "wtl"]
 ORIGINAL = context.subsample_batch
 
 
@@ -67,24 +62,18 @@ def successes(
 ) -> dict[str, dict[str, np.ndarray]]:
     """{subsampler name: {method: success (tasks, seeds)}}: the rollouts stage's Algorithm 2
     per training seed with each test-time subsampler in turn."""
-    torch.set_num_threads(threads)  # the episodes follow the thread count's sums
-    inputs, params = inputs_of(rollouts)
-    methods = [m for m in METHODS if m in inputs]
-    setting = _setting(params, inputs, _uses_images(inputs, methods))
-    out: dict[str, dict[str, list]] = {name: {} for name in subsamplers}
+    patches = {name: (lambda f=f: subsampling(f)) for name, f in subsamplers.items()}
+    return successes_under(rollouts, patches, threads)
+
+
+@contextmanager
+def subsampling(subsample) -> Iterator[None]:
+    """The policies' context steps chosen by ``subsample`` while it runs."""
+    context.subsample_batch = subsample
     try:
-        for policies, seeds in per_seed(inputs, params, setting.demos.task_ids, methods):
-            for name, subsample in subsamplers.items():
-                context.subsample_batch = subsample
-                run = run_meta_test(
-                    setting.suite, setting.envs, setting.demos, policies, seeds, False
-                )
-                for m in methods:
-                    out[name].setdefault(m, []).append(run.successes(m).astype(float))
+        yield
     finally:
         context.subsample_batch = ORIGINAL
-        setting.envs.close()
-    return {name: {m: np.stack(v, axis=1) for m, v in rows.items()} for name, rows in out.items()}
 
 
 def main() -> None:
@@ -98,23 +87,8 @@ def main() -> None:
         {"original": ORIGINAL, "spread": spread_everywhere, "interior": interior_spread},
         args.threads,
     )
-    rng = stream_rng("bootstrap", 0)
-    report: dict = {"rollouts": str(args.rollouts), "methods": {}}
     print(f"{args.rollouts}: success with the original test-time steps, and each other choice")
-    for m, b in grids["original"].items():
-        report["methods"][m] = {"original": float(b.mean())}
-        for name in ("spread", "interior"):
-            a = grids[name][m]
-            diff = paired_difference(a, b, REPLICATES, rng)
-            lo, hi = diff["ci95"]
-            report["methods"][m] |= {name: float(a.mean()), f"{name}-original": diff}
-            print(
-                f"  {m:<10} original {b.mean():.3f}, {name} {a.mean():.3f}: paired "
-                f"{diff['mean']:+.3f} [{lo:+.3f}, {hi:+.3f}] ({a.shape[0]} tasks x "
-                f"{a.shape[1]} seeds)"
-            )
-    if args.json:
-        args.json.write_text(json.dumps(report, indent=1))
+    report_differences(grids, "original", args.rollouts, args.json)
 
 
 if __name__ == "__main__":

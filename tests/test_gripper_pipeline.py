@@ -368,6 +368,7 @@ def test_meta_test_subsampling_reruns_the_stages_episodes_and_spreads_short_ones
     from conftest import ROOT
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
+    from acting_variants import sticky_components, successes_under
     from meta_test_subsampling import ORIGINAL, interior_spread, spread_everywhere, successes
 
     from pipeline.scoring import Grids
@@ -379,6 +380,11 @@ def test_meta_test_subsampling_reruns_the_stages_episodes_and_spreads_short_ones
     rerun = successes(paths["gripper_rollouts"], {"original": ORIGINAL})["original"]
     assert set(rerun) == {"mil", "wtl_trial", "wtl"}
     for m, got in rerun.items():  # the stage's own episodes, task by task and seed by seed
+        np.testing.assert_array_equal(got, grids.grid(m)[0])
+    # acting_variants' sticky components at R = 1 are the most probable one every step:
+    # the stage's episodes again, through the patched head and batch policy
+    sticky = successes_under(paths["gripper_rollouts"], {"R1": lambda: sticky_components(1.0)})
+    for m, got in sticky["R1"].items():
         np.testing.assert_array_equal(got, grids.grid(m)[0])
     steps = spread_everywhere(np.array([5, 60]), 40)
     # a short episode: first and last kept, every step shown evenly (the ends half as often,
