@@ -32,7 +32,6 @@ from torch.nn import functional as F
 
 import pipeline.meta_test as meta_test
 from benchmarks.trial_signal import inputs_of, per_seed
-from env.observations import split_observation
 from pipeline.seeds import stream_rng
 from pipeline.stages.meta_test_rollouts import _setting, _uses_images
 from pipeline.statistics import REPLICATES, paired_difference
@@ -115,24 +114,26 @@ def averaged_context(draws: int) -> Iterator[None]:
     make_act = meta_test.policy_act_fn
 
     def policy_act_fn(policy, demos, index, trials=None, sample=None, policy_view=None):
-        config, device = policy.config, next(policy.parameters()).device
+        config = policy.config
         if not (config.uses_demo or config.uses_trial) or config.uses_images:
             return make_act(policy, demos, index, trials, sample, policy_view)
-        rng = np.random.default_rng(int(index[0]))
-        contexts = []
-        with torch.no_grad():
+        rng, embed = np.random.default_rng(int(index[0])), policy.embed_context
+
+        def averaged(_deterministic: dict) -> torch.Tensor:
+            """In place of the one test-time choice of steps ``make_act`` embeds."""
+            contexts = []
             for _ in range(draws):
                 inputs = demo_context(config, demos.subset(index), rng)
                 if trials is not None:
                     inputs.update(trial_context(config, trials.subset(index), rng))
-                contexts.append(policy.embed_context(to_tensors(inputs, device)))
-        context = torch.stack(contexts).mean(0)
+                contexts.append(embed(to_tensors(inputs, next(policy.parameters()).device)))
+            return torch.stack(contexts).mean(0)
 
-        def act(obs, _step: int) -> np.ndarray:
-            state = torch.as_tensor(split_observation(obs)[0], dtype=torch.float32, device=device)
-            return policy.act(state, context, sample=sample).cpu().numpy()
-
-        return act
+        policy.embed_context = averaged  # only while make_act embeds this batch's context
+        try:
+            return make_act(policy, demos, index, trials, sample, policy_view)
+        finally:
+            del policy.embed_context
 
     meta_test.policy_act_fn = policy_act_fn
     try:
