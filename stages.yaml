@@ -105,14 +105,23 @@ stages:
     fn: gripper_demos
     expected_s: 180
     description: scripted demonstrations on the gripper suite, the 768 tasks and extra meta-train tasks
-    params:
+    params: &gripper_demos_params
       demos_per_task: 2
       # 3 more meta-train tasks per (set, family, type), both demo slots shown: without them
       # a policy can memorise each training set's task type instead of reading the trial
       extra_train_tasks: 3
-      # DART (5 mm of noise executed by the meta-train demos) tied WTL on meta_val and gained
-      # MIL +0.032: not merged yet (docs/meta_val/gripper_dart.patch, docs/gripper_results.md)
       seed: 0
+
+  # The same demos with DART (Laskey et al. 2017): the meta-train demos execute 5 mm of
+  # Gaussian noise on the commanded hand position and record the expert's own commands; the
+  # held-out demos every method is conditioned on are gripper_demos' episodes, state for
+  # state. Chosen per method on meta_val (docs/gripper_results.md): MIL trains on these
+  # (+0.032); WTL ties (pi_I and pi_II keep gripper_demos)
+  gripper_demos_dart:
+    fn: gripper_demos
+    expected_s: 220
+    description: the gripper demos, the meta-train ones recorded while executing noise (DART)
+    params: {<<: *gripper_demos_params, executed_noise: 0.005}
 
   # The gripper suite with state observations (paper section 4.2): the paper's architecture
   # (MDN head, temporal-conv embeddings of 40 subsampled steps, LayerNorm actor) as policy
@@ -145,7 +154,7 @@ stages:
     fn: train_policy
     expected_s: 3300
     description: meta-imitation on the gripper suite, a temporal-conv embedding of one demo
-    deps: {demos: gripper_demos}
+    deps: {demos: gripper_demos_dart}
     params:
       <<: *gripper_train
       policy: mil
@@ -437,7 +446,8 @@ presets:
     reacher_trials: {batch_envs: 8}
     reacher_wtl: {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     reacher_rollouts: {curve_tasks: 4, batch_envs: 8}
-    gripper_demos: {extra_train_tasks: 1, train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
+    gripper_demos: &gripper_smoke_demos {extra_train_tasks: 1, train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
+    gripper_demos_dart: *gripper_smoke_demos
     gripper_bc: &gripper_smoke {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     gripper_mil: *gripper_smoke
     gripper_mil_maml: *gripper_smoke
@@ -492,7 +502,8 @@ presets:
         mdn_components: 20
         keypoints: 16
         subsample_length: 20
-    gripper_mil: {<<: *vision_train, ema_decay: 0, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
+    # MIL on the expert's demos: DART was chosen on the state-space meta_val, not here
+    gripper_mil: {<<: *vision_train, ema_decay: 0, deps: {demos: gripper_demos}, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
     gripper_wtl_trial: {<<: *vision_train, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
     gripper_trials: {trials_per_task: 1, batch_envs: 16}
     gripper_wtl:
@@ -613,7 +624,7 @@ presets:
         image_key: observation.images.scene
         state_dims: [0, 1, 2, 3, 4, 5, 6]
         mdn_components: 20
-    gripper_mil: {<<: *vision_paper_train, ema_decay: 0, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
+    gripper_mil: {<<: *vision_paper_train, ema_decay: 0, deps: {demos: gripper_demos}, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
     gripper_wtl_trial: {<<: *vision_paper_train, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
     gripper_trials: {trials_per_task: 1, batch_envs: 32}
     gripper_wtl:
@@ -639,6 +650,7 @@ presets:
     reacher_rollouts: {seed: 1}
     reacher_eval: {seed: 1}
     gripper_demos: {seed: 1}
+    gripper_demos_dart: {seed: 1}
     gripper_bc: &reseed_gripper {seeds: [5, 6, 7, 8, 9]}
     gripper_mil: *reseed_gripper
     gripper_mil_maml: *reseed_gripper
@@ -661,7 +673,7 @@ presets:
     gripper_demos: {extra_train_tasks: 0}
     gripper_bc: &gripper_paper
       {steps: 500000, batch_tasks: 8, target_steps: 40, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 5000}
-    gripper_mil: {<<: *gripper_paper, ema_decay: 0}
+    gripper_mil: {<<: *gripper_paper, ema_decay: 0, deps: {demos: gripper_demos}}   # the paper's demos: no DART
     gripper_mil_maml: *gripper_paper
     gripper_wtl_trial: *gripper_paper
     gripper_trials: {trials_per_task: 1}

@@ -25,6 +25,19 @@ SPLIT_MIN_EPISODES = 2000
 SPLIT_MIN_CAMERA_EPISODES = 16
 
 
+@dataclass(frozen=True)
+class ExecutedNoise:
+    """DART (Laskey et al. 2017): Gaussian noise of ``std`` on the action ``dims`` the expert's
+    demonstrations of the ``splits`` tasks execute, while the recorded action stays the
+    expert's own command in the state it saw. The demos then show the expert's way back from
+    small deviations, executed and consistent with where it goes next; held-out splits
+    (what policies are conditioned on at test time) are recorded as without it."""
+
+    std: float
+    dims: tuple[int, ...]
+    splits: tuple[str, ...] = ("meta_train",)
+
+
 @dataclass
 class DemoRun:
     """What a demos stage needs to say in its card."""
@@ -41,17 +54,19 @@ def record_demonstrations(
     batch_envs: int,
     seed: int,
     images: bool = False,
+    noise: ExecutedNoise | None = None,
 ) -> DemoRun:
     """Roll out ``suite``'s expert ``demos_per_task`` times per task and write the dataset.
 
     Demonstration k of a task runs in ``suite.demonstration_task(facts, k, rng)`` (``rng``:
     the ``demonstrator`` stream of (seed, task id, k)); its reset seed and the expert's habits
     come from the ``demo`` and ``demo_style`` streams of (seed, task id, k, attempt), attempt
-    0 unless a failed demonstration is re-recorded. Episodes are written task by task, split
-    by split (``tasks``' order within a split). Every episode depends on its own seeds
-    only, so with ``ctx.processes`` > 1 they are recorded in pieces of whole batches side by
-    side (``workers.map_jobs``), the same episodes: state-space pieces come back as arrays,
-    camera pieces as datasets of their own that ``lerobot_io.merge_datasets`` joins.
+    0 unless a failed demonstration is re-recorded; ``noise`` (if any) from the ``demo_noise``
+    stream of the same keys. Episodes are written task by task, split by split (``tasks``'
+    order within a split). Every episode depends on its own seeds only, so with
+    ``ctx.processes`` > 1 they are recorded in pieces of whole batches side by side
+    (``workers.map_jobs``), the same episodes: state-space pieces come back as arrays, camera
+    pieces as datasets of their own that ``lerobot_io.merge_datasets`` joins.
     """
     if demos_per_task < 2:
         raise ValueError(f"{ctx.stage}.demos_per_task: meta-training needs at least 2 per task")
@@ -59,17 +74,16 @@ def record_demonstrations(
     # tasks may come after the held-out ones in ``tasks``: the gripper's extra tasks do)
     in_split_order = sorted(tasks, key=lambda t: SPLITS.index(t.split))
     jobs = [(t, k) for t in in_split_order for k in range(demos_per_task)]
-    plan = _Plan(
-        suite,
-        jobs,
+    episodes = _Episodes(
         [
             suite.demonstration_task(t.facts, k, stream_rng("demonstrator", seed, t.task_id, k))
             for t, k in jobs
         ],
         [(seed, t.task_id, k) for t, k in jobs],
-        min(batch_envs, len(jobs)),
-        f"wtl/{ctx.stage}",
+        [noise.std if noise and t.split in noise.splits else 0.0 for t, _ in jobs],
+        noise.dims if noise else (),
     )
+    plan = _Plan(suite, jobs, episodes, min(batch_envs, len(jobs)), f"wtl/{ctx.stage}")
     bar = ctx.progress(len(jobs), "demos", unit="ep")
     update = lambda n, **_: bar.update(n)  # noqa: E731
     split_min = SPLIT_MIN_CAMERA_EPISODES if images else SPLIT_MIN_EPISODES
@@ -104,19 +118,35 @@ def record_demonstrations(
 
 
 @dataclass(frozen=True)
+class _Episodes:
+    """What ``_record`` records, episode by episode: the env task it runs in, its seed key
+    (seed, task id, k) and the std of the noise it executes on ``noise_dims`` (0: none)."""
+
+    env_tasks: list
+    keys: list[tuple]
+    noise_std: list[float]
+    noise_dims: tuple[int, ...] = ()
+
+    def __len__(self) -> int:
+        return len(self.env_tasks)
+
+    def __getitem__(self, s: slice) -> _Episodes:
+        return _Episodes(self.env_tasks[s], self.keys[s], self.noise_std[s], self.noise_dims)
+
+
+@dataclass(frozen=True)
 class _Plan:
-    """The episodes a demos stage records, job by job: its (task record, k), the env task it
-    runs in and its seed key (seed, task id, k); the batch width and the dataset's repo id."""
+    """The episodes a demos stage records, job by job: its (task record, k) and what it runs
+    (``_Episodes``); the batch width and the dataset's repo id."""
 
     suite: Suite
     jobs: list[tuple[TaskRecord, int]]
-    env_tasks: list
-    keys: list[tuple]
+    episodes: _Episodes
     width: int
     repo_id: str
 
-    def piece(self, p: range) -> tuple[list, list[tuple]]:
-        return self.env_tasks[p.start : p.stop], self.keys[p.start : p.stop]
+    def piece(self, p: range) -> _Episodes:
+        return self.episodes[p.start : p.stop]
 
 
 # what recording gives back, piece by piece (or batch by batch): the job indices it holds,
@@ -137,15 +167,15 @@ def _written(
     this process, or (``pieces``) state-space pieces recorded side by side, back as arrays."""
     suite = plan.suite
     if pieces:
-        args = [(suite.env_id, *plan.piece(p), plan.width) for p in pieces]
+        args = [(suite.env_id, plan.piece(p), plan.width) for p in pieces]
         recorded = zip(pieces, map_jobs(_record_piece, args, processes, update), strict=True)
     else:
-        batches = _record(suite.env_id, plan.env_tasks, plan.keys, plan.width, images, update)
+        batches = _record(suite.env_id, plan.episodes, plan.width, images, update)
         recorded = _numbered(batches)
     writer = episode_writer(output, plan.repo_id, suite, suite.features(images=images), images)
     outcomes = []
     for index, (episodes, again) in recorded:
-        _write(writer, suite, [plan.jobs[i] for i in index], plan.piece(index)[0], episodes)
+        _write(writer, suite, [plan.jobs[i] for i in index], plan.piece(index).env_tasks, episodes)
         outcomes.append((index, [episode.success for episode in episodes], again))
     writer.finalize(splits=splits)
     return outcomes
@@ -163,7 +193,7 @@ def _camera_pieces(
     piece comes back as a dataset of its own, and LeRobot's aggregation joins them at
     ``output``."""
     args = [
-        (plan.suite.env_id, *plan.piece(p), plan.width, plan.jobs[p.start : p.stop], plan.repo_id)
+        (plan.suite.env_id, plan.piece(p), plan.width, plan.jobs[p.start : p.stop], plan.repo_id)
         for p in pieces
     ]
     outcomes = []
@@ -200,11 +230,11 @@ def _numbered(batches: Iterator[tuple[list[Episode], int]]) -> Iterator[tuple[ra
 
 
 def _record_piece(
-    env_id: str, env_tasks: list, keys: list[tuple], width: int, progress: Callable[..., None]
+    env_id: str, piece: _Episodes, width: int, progress: Callable[..., None]
 ) -> tuple[list[Episode], int]:
     """A piece's state-space episodes, all of them, and how many failed at first."""
     episodes, retried = [], 0
-    for batch, again in _record(env_id, env_tasks, keys, width, False, progress):
+    for batch, again in _record(env_id, piece, width, False, progress):
         episodes += batch
         retried += again
     return episodes, retried
@@ -212,8 +242,7 @@ def _record_piece(
 
 def _record_camera_piece(
     env_id: str,
-    env_tasks: list,
-    keys: list[tuple],
+    piece: _Episodes,
     width: int,
     jobs: list[tuple[TaskRecord, int]],
     repo_id: str,
@@ -228,9 +257,9 @@ def _record_camera_piece(
     with tempfile.TemporaryDirectory(prefix="wtl-demo-piece-") as tmp:
         root = Path(tmp) / "piece"
         writer = episode_writer(root, repo_id, suite, suite.features(images=True), images=True)
-        for batch, again in _record(env_id, env_tasks, keys, width, True, progress):
+        for batch, again in _record(env_id, piece, width, True, progress):
             done = slice(len(succeeded), len(succeeded) + len(batch))
-            _write(writer, suite, jobs[done], env_tasks[done], batch)
+            _write(writer, suite, jobs[done], piece.env_tasks[done], batch)
             succeeded += [episode.success for episode in batch]
             retried += again
         writer.finalize()
@@ -247,15 +276,15 @@ def _unpack(files: dict[str, bytes], root: Path) -> Path:
 
 def _record(
     env_id: str,
-    env_tasks: list,
-    keys: list[tuple],
+    planned: _Episodes,
     width: int,
     images: bool,
     progress: Callable[..., None],
 ) -> Iterator[tuple[list[Episode], int]]:
-    """The expert's episodes of ``env_tasks`` (``keys``: each one's (seed, task id, k)),
-    batch by batch of ``width``, a failed one re-recorded up to ``MAX_RETRIES`` times; with
-    each batch, how many of it failed at first."""
+    """The expert's episodes of ``planned``, batch by batch of ``width``, a failed one
+    re-recorded up to ``MAX_RETRIES`` times; with each batch, how many of it failed at first.
+    An episode with noise executes it (``ExecutedNoise``) and records the expert's commands."""
+    env_tasks, keys, noise_std = planned.env_tasks, planned.keys, planned.noise_std
     suite = get_suite(env_id)
     env_kwargs = image_observations(images)
     envs = make_vector_env(env_id, min(width, len(env_tasks)), **env_kwargs)
@@ -265,16 +294,36 @@ def _record(
     def demonstrate(index: list[int], attempt: int) -> list[Episode]:
         attempt_keys = [(*keys[i], attempt) for i in index]
         styles = [stream_seed("demo_style", *k) for k in attempt_keys]
-        return rollout_in_batches(
-            retry_envs if attempt else envs,
-            lambda batch: suite.expert_policy(
+        stds = [noise_std[i] for i in index]
+        noise_seeds = [stream_seed("demo_noise", *k) for k in attempt_keys]
+        commands: list[list[np.ndarray]] = []  # per batch, the expert's commands step by step
+
+        def make_act(batch: np.ndarray):
+            expert = suite.expert_policy(
                 [env_tasks[index[i]] for i in batch], [styles[i] for i in batch]
-            ),
+            )
+            if not any(stds):
+                return expert
+            return _noisy(
+                expert,
+                [stds[i] for i in batch],
+                [noise_seeds[i] for i in batch],
+                planned.noise_dims,
+                commands,
+            )
+
+        run_envs = retry_envs if attempt else envs
+        episodes = rollout_in_batches(
+            run_envs,
+            make_act,
             [env_tasks[i] for i in index],
             [stream_seed("demo", *k) for k in attempt_keys],
             suite.max_steps,
             info_keys=suite.info_keys,
         )
+        if commands:  # record what the expert commanded, not what was executed
+            _keep_commands(episodes, commands, run_envs.num_envs)
+        return episodes
 
     try:
         for start in range(0, len(env_tasks), envs.num_envs):
@@ -296,3 +345,31 @@ def _record(
     finally:
         envs.close()
         retry_envs.close()
+
+
+def _keep_commands(episodes: list[Episode], commands: list, width: int) -> None:
+    """Each episode's actions replaced by the expert's commands: entry b of ``commands`` is
+    ``rollout_in_batches``' b-th batch of ``width``, step by step (T, width, A)."""
+    for b, steps in enumerate(commands):
+        batch = np.stack(steps)
+        for row, episode in enumerate(episodes[b * width : (b + 1) * width]):
+            episode.actions = batch[: episode.length, row].astype(episode.actions.dtype)
+
+
+def _noisy(expert, stds: list[float], seeds: list[int], dims: tuple[int, ...], commands: list):
+    """``expert`` executing Gaussian noise of ``stds[row]`` on ``dims``, each row from its own
+    seed; every step's clean commands are appended to a new entry of ``commands``."""
+    rngs = [np.random.default_rng(s) for s in seeds]
+    scale = np.asarray(stds)[:, None]
+    steps: list[np.ndarray] = []
+    commands.append(steps)
+
+    def act(obs, step: int) -> np.ndarray:
+        clean = np.asarray(expert(obs, step))
+        steps.append(clean.copy())
+        executed = clean.astype(np.float64)
+        draws = np.stack([rng.standard_normal(len(dims)) for rng in rngs])
+        executed[:, list(dims)] += scale * draws
+        return executed.astype(clean.dtype)
+
+    return act

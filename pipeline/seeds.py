@@ -27,6 +27,7 @@ Streams and their keys (all non-negative ints):
 | bc_sac_eval        | stage seed, task id, episode               | BC + SAC's held-out episodes   |
 | bc_sac_agent       | stage seed, task id, bc seed, agent        | an SAC agent's own randomness  |
 | bootstrap          | stage seed                                 | the scoring stages' resamples  |
+| demo_noise         | stage seed, task id, demo k, attempt       | noise a demo executes (DART)   |
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ STREAMS = (
     "bc_sac_eval",
     "bc_sac_agent",
     "bootstrap",
+    "demo_noise",  # last: a new stream leaves every other stream's seeds as they were
 )
 # streams whose seeds reset episodes: no two of them may ever give the same seed
 RESET_STREAMS = (

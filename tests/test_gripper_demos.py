@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import shutil
@@ -11,11 +12,15 @@ import pytest
 import torch
 from conftest import ROOT, smoke_outputs
 
+from env.gripper.expert import GripperExpert
 from env.gripper.outcomes import OUTCOMES
-from env.gripper.tasks import FAMILIES
+from env.gripper.tasks import ARRANGEMENTS, FAMILIES, GripperTask
+from pipeline import demos
 from pipeline.config import load_config
+from pipeline.episode_bank import load_episode_bank
 from pipeline.lerobot_io import read_columns
 from pipeline.runner import run
+from pipeline.seeds import stream_seed
 from pipeline.tasks import SPLITS, TaskRecord, read_tasks, split_ranges
 
 
@@ -217,3 +222,50 @@ def _vision_policy_trains_and_acts_on(root, dataset):
     envs.close()
     assert len(result.episodes["mil"]) == 2
     assert "pixels" in result.episodes["mil"][0].observations
+
+
+def test_executed_noise_moves_meta_train_demos_and_records_the_experts_commands(
+    gripper_demos, tmp_path, monkeypatch
+):
+    """DART: with ``executed_noise`` the meta-train demos run off the expert's own line while
+    their recorded actions stay its commands in the states it saw; held-out demos (what a
+    policy is conditioned on at test time) are the noise-free ones, episode for episode."""
+    config, _, clean_root = gripper_demos
+    noisy_config = copy.deepcopy(config)
+    noisy_config.stages["gripper_demos"].params["executed_noise"] = 0.005
+    made = run(noisy_config, tmp_path, ["gripper_demos"], quiet=True, log=lambda *_: None)
+    root = made["gripper_demos"]
+    assert root.name != clean_root.name  # a param of the stage: another version
+    clean = load_episode_bank(clean_root, extra=("task_id", "episode_in_task", "split"))
+    noisy = load_episode_bank(root, extra=("task_id", "episode_in_task", "split"))
+    train = noisy.columns["split"] == SPLITS.index("meta_train")
+    held_out = np.flatnonzero(~train)
+    assert len(held_out) and (clean.columns["split"] == noisy.columns["split"]).all()
+    for e in held_out:
+        n = int(clean.lengths[e])
+        assert noisy.lengths[e] == n
+        np.testing.assert_array_equal(noisy.states[e, :n], clean.states[e, :n])
+        np.testing.assert_array_equal(noisy.actions[e, :n], clean.actions[e, :n])
+    moved = [
+        not np.array_equal(noisy.states[e, :2], clean.states[e, :2]) for e in np.flatnonzero(train)
+    ]
+    assert np.mean(moved) > 0.9
+    tasks = {t.task_id: t for t in noisy.tasks}
+    matched = []
+    for e in np.flatnonzero(train):
+        task_id, k = int(noisy.columns["task_id"][e]), int(noisy.columns["episode_in_task"][e])
+        style = stream_seed("demo_style", 0, task_id, k, 0)  # attempt 0: re-recordings aside
+        task = GripperTask.from_any(tasks[task_id].facts)  # demo 0 in the original layout
+        task = task.in_arrangement(ARRANGEMENTS[min(k, 1)])
+        act = GripperExpert().batch_policy([task], [style])
+        n = int(noisy.lengths[e])
+        command = np.concatenate([act(noisy.states[e, t : t + 1], t) for t in range(n)])
+        matched.append((np.abs(command - noisy.actions[e, :n]).max(axis=1) < 1e-6).mean())
+    assert np.mean(matched) > 0.95, matched
+    # recorded in pieces side by side, each piece with its episodes' noise: the same files
+    monkeypatch.setattr(demos, "SPLIT_MIN_EPISODES", 1)
+    pieces = run(noisy_config, tmp_path / "pieces", ["gripper_demos"], quiet=True, jobs=2,
+                 log=lambda *_: None)["gripper_demos"]  # fmt: skip
+    for data in (root / "data").rglob("*.parquet"):
+        assert data.read_bytes() == (pieces / data.relative_to(root)).read_bytes()
+    shutil.rmtree(tmp_path)

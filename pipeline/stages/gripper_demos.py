@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from typing import Annotated
 
 from data_cards import render_card
-from pipeline.demos import record_demonstrations
+from pipeline.demos import ExecutedNoise, record_demonstrations
 from pipeline.registry import stage
 from pipeline.suites.gripper import (
     FEATURE_DOCS,
@@ -20,6 +20,8 @@ from pipeline.suites.gripper import (
 )
 from pipeline.tasks import SPLITS
 from pipeline.typecheck import AtLeast, Count, Positive
+
+HAND_ACTION_DIMS = (0, 1, 2)  # the action's commanded hand position (env.gripper.observation)
 
 
 @dataclass
@@ -33,6 +35,10 @@ class GripperDemosParams:
     # meta-train tasks beyond the paper's, per (set, family, type) (env.gripper.tasks)
     extra_train_tasks: Count = 0
     images: bool = False  # add the scene camera (video) for vision policies
+    # DART: std (metres) of Gaussian noise on the commanded hand position (action x, y, z)
+    # that the meta-train demos execute; the recorded action stays the expert's command.
+    # Held-out demos (what policies are conditioned on at test time) are recorded without it
+    executed_noise: Annotated[float, AtLeast(0)] = 0.0
     batch_envs: Positive = 64
     seed: Count = 0
 
@@ -51,6 +57,9 @@ def gripper_demos(params: GripperDemosParams, ctx) -> None:
         params.batch_envs,
         params.seed,
         images=params.images,
+        noise=ExecutedNoise(params.executed_noise, HAND_ACTION_DIMS)
+        if params.executed_noise
+        else None,
     )
     docs = dict(FEATURE_DOCS)
     if not params.images:
@@ -77,6 +86,11 @@ def gripper_demos(params: GripperDemosParams, ctx) -> None:
             "tasks": len(tasks),
             "failed demonstrations re-recorded (new reset seed)": run.retried,
             "images": "scene camera 300x220 (video)" if params.images else "none (state only)",
+            "noise executed by the meta-train demos (DART; recorded: the expert's command)": (
+                f"Gaussian, std {params.executed_noise} m on the commanded hand position"
+                if params.executed_noise
+                else "none"
+            ),
         },
         tags=["gripper", "demonstrations", "manipulation"],
     )
