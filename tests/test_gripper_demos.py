@@ -269,3 +269,21 @@ def test_executed_noise_moves_meta_train_demos_and_records_the_experts_commands(
     for data in (root / "data").rglob("*.parquet"):
         assert data.read_bytes() == (pieces / data.relative_to(root)).read_bytes()
     shutil.rmtree(tmp_path)
+
+
+def test_the_dart_demos_are_the_demos_stage_with_noise_in_every_preset_that_trains_on_them():
+    # gripper_demos_dart's held-out episodes stand in for gripper_demos' only while the two
+    # stages share every other param: a preset that resizes one must resize the other
+    config = load_config(ROOT / "stages.yaml")
+    for preset in config.presets:
+        stages = load_config(ROOT / "stages.yaml", preset).stages
+        readers = [s for s in stages.values() if "gripper_demos_dart" in s.deps.values()]
+        if not readers:
+            continue
+        dart, clean = stages["gripper_demos_dart"].params, stages["gripper_demos"].params
+        assert dart["executed_noise"] > 0 == clean["executed_noise"], preset
+        assert {**dart, "executed_noise": 0} == clean, preset
+    default = load_config(ROOT / "stages.yaml").stages
+    assert default["gripper_mil"].deps["demos"] == "gripper_demos_dart"
+    assert default["gripper_wtl_trial"].deps["demos"] == "gripper_demos"
+    assert default["gripper_rollouts"].deps["demos"] == "gripper_demos"
