@@ -115,8 +115,9 @@ stages:
   # The same demos with DART (Laskey et al. 2017): the meta-train demos execute 5 mm of
   # Gaussian noise on the commanded hand position and record the expert's own commands; the
   # held-out demos every method is conditioned on are gripper_demos' episodes, state for
-  # state. Chosen per method on meta_val (docs/gripper_results.md): MIL trains on these
-  # (+0.032); WTL ties (pi_I and pi_II keep gripper_demos)
+  # state. Chosen per method on meta_val (docs/gripper_results.md): MIL (+0.032) and MAML
+  # MIL (+0.075) train on these; BC loses (-0.010) and WTL ties, so BC, pi_I and pi_II keep
+  # gripper_demos
   gripper_demos_dart:
     fn: gripper_demos
     expected_s: 220
@@ -178,7 +179,7 @@ stages:
     fn: train_policy
     expected_s: 2700
     description: MAML MIL on the gripper suite, one inner BC step on the demo
-    deps: {demos: gripper_demos}
+    deps: {demos: gripper_demos_dart}   # DART chosen on meta_val: 0.336 against 0.261
     # the contextual policies' head (MDN, K and lr chosen on meta_val like theirs), 8,000 steps
     # (MIL's 16,000 not tried: a MAML step costs 3x);
     # a 2 x 100 actor and batch 32 tasks: a second-order step through the 2 x 256 net costs
@@ -674,7 +675,7 @@ presets:
     gripper_bc: &gripper_paper
       {steps: 500000, batch_tasks: 8, target_steps: 40, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 5000}
     gripper_mil: {<<: *gripper_paper, ema_decay: 0, deps: {demos: gripper_demos}}   # the paper's demos: no DART
-    gripper_mil_maml: *gripper_paper
+    gripper_mil_maml: {<<: *gripper_paper, deps: {demos: gripper_demos}}
     gripper_wtl_trial: *gripper_paper
     gripper_trials: {trials_per_task: 1}
     gripper_wtl: {<<: *gripper_paper, ema_decay: 0}

@@ -276,14 +276,16 @@ def test_the_dart_demos_are_the_demos_stage_with_noise_in_every_preset_that_trai
     # stages share every other param: a preset that resizes one must resize the other
     config = load_config(ROOT / "stages.yaml")
     for preset in config.presets:
-        stages = load_config(ROOT / "stages.yaml", preset).stages
-        readers = [s for s in stages.values() if "gripper_demos_dart" in s.deps.values()]
-        if not readers:
+        preset_config = load_config(ROOT / "stages.yaml", preset)
+        stages = preset_config.stages
+        if "gripper_demos_dart" not in preset_config.upstream_closure(["gripper_eval"]):
             continue
         dart, clean = stages["gripper_demos_dart"].params, stages["gripper_demos"].params
         assert dart["executed_noise"] > 0 == clean["executed_noise"], preset
         assert {**dart, "executed_noise": 0} == clean, preset
     default = load_config(ROOT / "stages.yaml").stages
+    assert default["gripper_mil"].deps["demos"] == default["gripper_mil_maml"].deps["demos"]
     assert default["gripper_mil"].deps["demos"] == "gripper_demos_dart"
+    assert default["gripper_bc"].deps["demos"] == "gripper_demos"
     assert default["gripper_wtl_trial"].deps["demos"] == "gripper_demos"
     assert default["gripper_rollouts"].deps["demos"] == "gripper_demos"
