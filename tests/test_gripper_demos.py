@@ -12,15 +12,15 @@ import pytest
 import torch
 from conftest import ROOT, smoke_outputs
 
-from env.gripper.expert import GripperExpert
 from env.gripper.outcomes import OUTCOMES
-from env.gripper.tasks import ARRANGEMENTS, FAMILIES, GripperTask
+from env.gripper.tasks import FAMILIES
 from pipeline import demos
 from pipeline.config import load_config
 from pipeline.episode_bank import load_episode_bank
 from pipeline.lerobot_io import read_columns
 from pipeline.runner import run
-from pipeline.seeds import stream_seed
+from pipeline.seeds import stream_rng, stream_seed
+from pipeline.suites.gripper import SUITE
 from pipeline.tasks import SPLITS, TaskRecord, read_tasks, split_ranges
 
 
@@ -254,10 +254,12 @@ def test_executed_noise_moves_meta_train_demos_and_records_the_experts_commands(
     matched = []
     for e in np.flatnonzero(train):
         task_id, k = int(noisy.columns["task_id"][e]), int(noisy.columns["episode_in_task"][e])
-        style = stream_seed("demo_style", 0, task_id, k, 0)  # attempt 0: re-recordings aside
-        task = GripperTask.from_any(tasks[task_id].facts)  # demo 0 in the original layout
-        task = task.in_arrangement(ARRANGEMENTS[min(k, 1)])
-        act = GripperExpert().batch_policy([task], [style])
+        # the env task and expert the recorder used (attempt 0: re-recordings aside)
+        style = stream_seed("demo_style", 0, task_id, k, 0)
+        task = SUITE.demonstration_task(
+            tasks[task_id].facts, k, stream_rng("demonstrator", 0, task_id, k)
+        )
+        act = SUITE.expert_policy([task], [style])
         n = int(noisy.lengths[e])
         command = np.concatenate([act(noisy.states[e, t : t + 1], t) for t in range(n)])
         matched.append((np.abs(command - noisy.actions[e, :n]).max(axis=1) < 1e-6).mean())
@@ -281,7 +283,8 @@ def test_the_dart_demos_are_the_demos_stage_with_noise_in_every_preset_that_trai
         if "gripper_demos_dart" not in preset_config.upstream_closure(["gripper_eval"]):
             continue
         dart, clean = stages["gripper_demos_dart"].params, stages["gripper_demos"].params
-        assert dart["executed_noise"] > 0 == clean["executed_noise"], preset
+        assert dart["executed_noise"] > 0, preset
+        assert clean["executed_noise"] == 0, preset
         assert {**dart, "executed_noise": 0} == clean, preset
     default = load_config(ROOT / "stages.yaml").stages
     assert default["gripper_mil"].deps["demos"] == default["gripper_mil_maml"].deps["demos"]
