@@ -255,7 +255,8 @@ stages:
       # episodes: 0.642; 0.587 with the fingers' label pi_II's own, 0.644 with a tolerant
       # labeller (gripper_dagger.json, the .patch unmerged); at stop 62, on the reseed
       # preset's meta_val, 0.748 against 0.302 / 0.303 with action chunks of 4 / 8 and
-      # ACT's temporal ensemble (gripper_action_chunk.json, the .patch unmerged)
+      # ACT's temporal ensemble and 0.277 with an auxiliary head on the next 4 actions
+      # (gripper_action_chunk.json, gripper_future_actions.json, the .patch unmerged)
       lr: 0.001
       # the checkpoints saved are the weights' moving average (decay 0.999 a step: about the
       # last 1,000 of 8,000 steps), chosen on meta_val at stop 57: WTL 0.793 against 0.784
