@@ -255,7 +255,8 @@ stages:
       # episodes: 0.642; 0.587 with the fingers' label pi_II's own, 0.644 with a tolerant
       # labeller (gripper_dagger.json, the .patch unmerged); at stop 62, on the reseed
       # preset's meta_val, 0.748 against 0.302 / 0.303 with action chunks of 4 / 8 and
-      # ACT's temporal ensemble and 0.277 with an auxiliary head on the next 4 actions
+      # ACT's temporal ensemble and 0.277 / 0.251 with an auxiliary head on the next 4
+      # actions at weight 1 / 0.05
       # (gripper_action_chunk.json, gripper_future_actions.json, the .patch unmerged)
       lr: 0.001
       # the checkpoints saved are the weights' moving average (decay 0.999 a step: about the
