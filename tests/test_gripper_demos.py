@@ -286,7 +286,7 @@ def test_the_dart_demos_are_the_demos_stage_with_noise_in_every_preset_that_trai
         assert dart["executed_noise"] > 0, preset
         assert clean["executed_noise"] == 0, preset
         assert {**dart, "executed_noise": 0} == clean, preset
-    default = load_config(ROOT / "stages.yaml").stages
+    default = config.stages  # the default preset, loaded above
     assert default["gripper_mil"].deps["demos"] == default["gripper_mil_maml"].deps["demos"]
     assert default["gripper_mil"].deps["demos"] == "gripper_demos_dart"
     assert default["gripper_bc"].deps["demos"] == "gripper_demos"
