@@ -124,6 +124,19 @@ stages:
     description: the gripper demos, the meta-train ones recorded while executing noise (DART)
     params: {<<: *gripper_demos_params, executed_noise: 0.005}
 
+  # The same tasks with 4 demos each instead of the paper's 2 (demos 0 and 1 are
+  # gripper_demos' episodes, state for state; demos 2 and 3 more swapped-layout ones): pi_II
+  # imitates 3 demos per (demo, trial) pair instead of 1, pi_I has 12 ordered demo pairs per
+  # task instead of 2. Offered to every method at once on meta_val (stop 63,
+  # docs/meta_val/gripper_demos4.json): WTL 0.856 against 0.793, pi_I 0.510 against 0.479,
+  # so pi_I, the trials and pi_II train on these; MIL 0.497 against 0.551, MAML MIL 0.316
+  # against 0.336, BC 0.106 against 0.121, so they keep 2 demos per task
+  gripper_demos_4_per_task:
+    fn: gripper_demos
+    expected_s: 300
+    description: the gripper demos, 4 per task (the paper's 2 and 2 more in the swapped layout)
+    params: {<<: *gripper_demos_params, demos_per_task: 4}
+
   # The gripper suite with state observations (paper section 4.2): the paper's architecture
   # (MDN head, temporal-conv embeddings of 40 subsampled steps, LayerNorm actor) as policy
   # configuration. Hyperparameters chosen on meta_val (docs/gripper_results.md).
@@ -196,7 +209,7 @@ stages:
     fn: train_policy
     expected_s: 1750
     description: WTL Phase I policy pi_I on the gripper suite (MIL that samples its MDN)
-    deps: {demos: gripper_demos}
+    deps: {demos: gripper_demos_4_per_task}   # chosen on meta_val (stop 63), see above
     params:
       <<: *gripper_train
       policy: wtl_trial
@@ -214,7 +227,7 @@ stages:
     fn: collect_trials
     expected_s: 3900
     description: pi_I's trials on every gripper meta-train task, per task and pi_I seed
-    deps: {demos: gripper_demos, trial_policy: gripper_wtl_trial}
+    deps: {demos: gripper_demos_4_per_task, trial_policy: gripper_wtl_trial}
     params:
       # the paper uses 1; more give pi_II more (demo, trial) pairs per target demo. WTL on
       # meta_val: 0.675 (1) -> 0.725 (2) at older code; 0.725 (2) -> 0.800 (4) at this
@@ -228,7 +241,7 @@ stages:
     fn: train_retrial
     expected_s: 1110
     description: WTL Phase II policy pi_II on the gripper suite (demo, trial and its rewards)
-    deps: {demos: gripper_demos, trials: gripper_trials}
+    deps: {demos: gripper_demos_4_per_task, trials: gripper_trials}
     params:
       <<: *gripper_train
       policy: wtl
@@ -453,6 +466,7 @@ presets:
     reacher_rollouts: {curve_tasks: 4, batch_envs: 8}
     gripper_demos: &gripper_smoke_demos {extra_train_tasks: 1, train_sets: 2, val_sets: 1, test_sets: 1, batch_envs: 8}
     gripper_demos_dart: *gripper_smoke_demos
+    gripper_demos_4_per_task: *gripper_smoke_demos
     gripper_bc: &gripper_smoke {steps: 20, batch_tasks: 8, seeds: [0, 1], snapshots: 2, log_every: 5}
     gripper_mil: *gripper_smoke
     gripper_mil_maml: *gripper_smoke
@@ -509,11 +523,14 @@ presets:
         subsample_length: 20
     # MIL on the expert's demos: DART was chosen on the state-space meta_val, not here
     gripper_mil: {<<: *vision_train, ema_decay: 0, deps: {demos: gripper_demos}, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
-    gripper_wtl_trial: {<<: *vision_train, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
-    gripper_trials: {trials_per_task: 1, batch_envs: 16}
+    # pi_I, the trials and pi_II on the camera demos, 2 per task: the 4 per task were chosen
+    # on the state-space meta_val, not here
+    gripper_wtl_trial: {<<: *vision_train, deps: {demos: gripper_demos}, policy_config: {<<: *vision_policy, demo_embedding: temporal_conv}}
+    gripper_trials: {trials_per_task: 1, batch_envs: 16, deps: {demos: gripper_demos}}
     gripper_wtl:
       <<: *vision_train
       ema_decay: 0
+      deps: {demos: gripper_demos}
       policy_config:
         <<: *vision_policy
         demo_embedding: temporal_conv
@@ -630,11 +647,12 @@ presets:
         state_dims: [0, 1, 2, 3, 4, 5, 6]
         mdn_components: 20
     gripper_mil: {<<: *vision_paper_train, ema_decay: 0, deps: {demos: gripper_demos}, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
-    gripper_wtl_trial: {<<: *vision_paper_train, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
-    gripper_trials: {trials_per_task: 1, batch_envs: 32}
+    gripper_wtl_trial: {<<: *vision_paper_train, deps: {demos: gripper_demos}, policy_config: {<<: *vision_paper_policy, demo_embedding: temporal_conv}}
+    gripper_trials: {trials_per_task: 1, batch_envs: 32, deps: {demos: gripper_demos}}
     gripper_wtl:
       <<: *vision_paper_train
       ema_decay: 0
+      deps: {demos: gripper_demos}
       policy_config:
         <<: *vision_paper_policy
         demo_embedding: temporal_conv
@@ -656,6 +674,7 @@ presets:
     reacher_eval: {seed: 1}
     gripper_demos: {seed: 1}
     gripper_demos_dart: {seed: 1}
+    gripper_demos_4_per_task: {seed: 1}
     gripper_bc: &reseed_gripper {seeds: [5, 6, 7, 8, 9]}
     gripper_mil: *reseed_gripper
     gripper_mil_maml: *reseed_gripper
@@ -680,9 +699,10 @@ presets:
       {steps: 500000, batch_tasks: 8, target_steps: 40, seeds: [0, 1, 2, 3, 4], snapshots: 10, log_every: 5000}
     gripper_mil: {<<: *gripper_paper, ema_decay: 0, deps: {demos: gripper_demos}}   # the paper's demos: no DART
     gripper_mil_maml: {<<: *gripper_paper, deps: {demos: gripper_demos}}
-    gripper_wtl_trial: *gripper_paper
-    gripper_trials: {trials_per_task: 1}
-    gripper_wtl: {<<: *gripper_paper, ema_decay: 0}
+    # the paper's 1,536 demos (2 per task) for pi_I, the trials and pi_II too
+    gripper_wtl_trial: {<<: *gripper_paper, deps: {demos: gripper_demos}}
+    gripper_trials: {trials_per_task: 1, deps: {demos: gripper_demos}}
+    gripper_wtl: {<<: *gripper_paper, ema_decay: 0, deps: {demos: gripper_demos}}
     gripper_rollouts: {repeats: 1}   # the paper's one run of Algorithm 2 per task
     # all 40 meta-test tasks, 4 agents per task (appendix C.4), up to 3,000 trials each
     gripper_sac_finetune:

@@ -273,22 +273,58 @@ def test_executed_noise_moves_meta_train_demos_and_records_the_experts_commands(
     shutil.rmtree(tmp_path)
 
 
-def test_the_dart_demos_are_the_demos_stage_with_noise_in_every_preset_that_trains_on_them():
-    # gripper_demos_dart's held-out episodes stand in for gripper_demos' only while the two
-    # stages share every other param: a preset that resizes one must resize the other
+def test_the_dart_and_4_per_task_demos_are_the_demos_stage_in_every_preset_using_them():
+    # gripper_demos_dart's held-out episodes, and gripper_demos_4_per_task's first two demos
+    # of every task, stand in for gripper_demos' only while the stages share every other
+    # param: a preset that resizes one must resize the others
     config = load_config(ROOT / "stages.yaml")
     for preset in config.presets:
         preset_config = load_config(ROOT / "stages.yaml", preset)
         stages = preset_config.stages
-        if "gripper_demos_dart" not in preset_config.upstream_closure(["gripper_eval"]):
-            continue
-        dart, clean = stages["gripper_demos_dart"].params, stages["gripper_demos"].params
-        assert dart["executed_noise"] > 0, preset
-        assert clean["executed_noise"] == 0, preset
-        assert {**dart, "executed_noise": 0} == clean, preset
+        used = preset_config.upstream_closure(["gripper_eval"])
+        clean = stages["gripper_demos"].params
+        if "gripper_demos_dart" in used:
+            dart = stages["gripper_demos_dart"].params
+            assert dart["executed_noise"] > 0, preset
+            assert clean["executed_noise"] == 0, preset
+            assert {**dart, "executed_noise": 0} == clean, preset
+        if "gripper_demos_4_per_task" in used:
+            more = stages["gripper_demos_4_per_task"].params
+            assert more["demos_per_task"] == 4 and clean["demos_per_task"] == 2, preset
+            assert {**more, "demos_per_task": 2} == clean, preset
     default = config.stages  # the default preset, loaded above
     assert default["gripper_mil"].deps["demos"] == default["gripper_mil_maml"].deps["demos"]
     assert default["gripper_mil"].deps["demos"] == "gripper_demos_dart"
     assert default["gripper_bc"].deps["demos"] == "gripper_demos"
-    assert default["gripper_wtl_trial"].deps["demos"] == "gripper_demos"
+    for stage in ("gripper_wtl_trial", "gripper_trials", "gripper_wtl"):
+        assert default[stage].deps["demos"] == "gripper_demos_4_per_task", stage
     assert default["gripper_rollouts"].deps["demos"] == "gripper_demos"
+
+
+def test_4_demos_per_task_keep_the_2_demos_of_every_task_and_add_swapped_ones(
+    gripper_demos, tmp_path
+):
+    """pi_I's trials condition on the 4-per-task stage's first demo and meta-test conditions
+    every method on gripper_demos' first: the same episode, state for state."""
+    config, _, two_root = gripper_demos
+    four_config = copy.deepcopy(config)
+    four_config.stages["gripper_demos"].params["demos_per_task"] = 4
+    four_root = run(four_config, tmp_path, ["gripper_demos"], quiet=True, log=lambda *_: None)[
+        "gripper_demos"
+    ]
+    extra = ("task_id", "episode_in_task")
+    two, four = load_episode_bank(two_root, extra=extra), load_episode_bank(four_root, extra=extra)
+    assert four.num_episodes == 2 * two.num_episodes
+    of_two = {t.task_id: t.episodes for t in two.tasks}
+    for task in four.tasks:
+        assert len(task.episodes) == 4
+        for k, (a, b) in enumerate(zip(of_two[task.task_id], task.episodes[:2], strict=True)):
+            n = int(two.lengths[a])
+            assert four.lengths[b] == n and four.columns["episode_in_task"][b] == k
+            np.testing.assert_array_equal(four.states[b, :n], two.states[a, :n])
+            np.testing.assert_array_equal(four.actions[b, :n], two.actions[a, :n])
+        # demos 2 and 3: swapped layouts of their own (objects where demo 1 has them, moved)
+        first_states = [four.states[e, 0] for e in task.episodes[1:]]
+        assert not np.array_equal(first_states[0], first_states[1])
+        assert not np.array_equal(first_states[1], first_states[2])
+    shutil.rmtree(tmp_path)
