@@ -117,7 +117,8 @@ def test_gripper_trials_carry_outcomes_and_their_conditioning_demo(smoke_pipelin
     trials = load_episode_bank(
         paths["gripper_trials"], ("task_id", "cond_episode_index", "policy_seed", "outcome")
     )
-    demos = load_episode_bank(paths["gripper_demos"], ("task_id",))
+    # the trials' own demos stage (4 per task in the default and smoke presets)
+    demos = load_episode_bank(paths["gripper_demos_4_per_task"], ("task_id",))
     cond = trials.columns["cond_episode_index"]
     np.testing.assert_array_equal(demos.columns["task_id"][cond], trials.columns["task_id"])
     assert set(np.unique(trials.columns["outcome"])) <= set(range(len(OUTCOMES)))

@@ -182,7 +182,7 @@ def test_a_variant_rebinds_an_input_and_copies_what_reads_it(tmp_path):
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
     config = load_config(path, "default")
     assert config.stages["gripper_wtl__warm"].deps == {
-        "demos": "gripper_demos",
+        "demos": "gripper_demos_4_per_task",
         "trials": "gripper_trials",
         "init": "gripper_mil",
     }
