@@ -323,7 +323,7 @@ def test_4_demos_per_task_keep_the_2_demos_of_every_task_and_add_swapped_ones(
             assert four.lengths[b] == n and four.columns["episode_in_task"][b] == k
             np.testing.assert_array_equal(four.states[b, :n], two.states[a, :n])
             np.testing.assert_array_equal(four.actions[b, :n], two.actions[a, :n])
-        # demos 2 and 3: swapped layouts of their own (objects where demo 1 has them, moved)
+        # demos 1 to 3: the swapped arrangement, each with its own layout draw and gripper start
         first_states = [four.states[e, 0] for e in task.episodes[1:]]
         assert not np.array_equal(first_states[0], first_states[1])
         assert not np.array_equal(first_states[1], first_states[2])
