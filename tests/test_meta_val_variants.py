@@ -18,6 +18,7 @@ from meta_val import (  # noqa: E402
     sweep_variants,
     variant_spec,
 )
+from paired_runs import paired_runs  # noqa: E402
 
 SPEC = yaml.safe_load((ROOT / "stages.yaml").read_text())
 
@@ -167,6 +168,15 @@ def test_a_meta_val_evaluation_reuses_the_pipeline_and_scores_meta_val_tasks(
     n_val = sum(task["split"] == "meta_val" for task in tasks["tasks"])
     assert n_val > 0 and rows["wtl"]["n_tasks"] == n_val
     assert {"bc", "mil", "wtl_trial", "wtl", "expert"} <= set(rows)
+    # benchmarks/paired_runs.py pairs what both runs scored on the same grid, and says
+    # which methods it could not pair: those one run lacks, and all of them across splits
+    base, again = runs["base"]["rollouts"], runs["again"]["rollouts"]
+    between = paired_runs([base, again])[str(again)]
+    assert set(between["paired"]) == {"wtl", "wtl_trial"}
+    assert between["paired"]["wtl"]["mean"] == 0
+    assert {"bc", "mil"} <= set(between["not_paired"])
+    across = paired_runs([paths["gripper_rollouts"], base])[str(base)]
+    assert across["paired"] == {} and {"bc", "mil", "wtl"} <= set(across["not_paired"])
 
 
 def test_a_variant_rebinds_an_input_and_copies_what_reads_it(tmp_path):
