@@ -255,13 +255,23 @@ def run_variants(
     }
 
 
-def paired_to_first(runs: dict[str, dict], replicates: int = REPLICATES) -> dict[str, dict]:
+def rollouts_grids(runs: dict[str, dict]) -> dict[str, Grids]:
+    """{variant: the (task, seed) grids of its rollouts dataset}."""
+    views = {name: DatasetView.open(r["rollouts"]) for name, r in runs.items()}
+    return {name: Grids(view.bank, view.suite) for name, view in views.items()}
+
+
+def paired_to_first(
+    runs: dict[str, dict],
+    replicates: int = REPLICATES,
+    grids: dict[str, Grids] | None = None,
+) -> dict[str, dict]:
     """{variant: {method: paired difference to the first variant}} for every later variant
     and method both evaluated: the same meta_val tasks and training seeds, so a setting is
-    chosen on an interval of its own effect, not on two overlapping ones."""
+    chosen on an interval of its own effect, not on two overlapping ones. ``grids``:
+    ``rollouts_grids(runs)``, when the caller has them already."""
     first, *others = runs
-    views = {name: DatasetView.open(r["rollouts"]) for name, r in runs.items()}
-    grids = {name: Grids(view.bank, view.suite) for name, view in views.items()}
+    grids = grids or rollouts_grids(runs)
     rng = stream_rng("bootstrap", 0)
     out: dict[str, dict] = {}
     for name in others:

@@ -18,10 +18,7 @@ import argparse
 import json
 from pathlib import Path
 
-from meta_val import paired_to_first
-
-from pipeline.scoring import Grids
-from pipeline.viz import DatasetView
+from meta_val import paired_to_first, rollouts_grids
 
 
 def paired_runs(roots: list[Path]) -> dict[str, dict]:
@@ -29,11 +26,9 @@ def paired_runs(roots: list[Path]) -> dict[str, dict]:
     if len(roots) < 2:
         raise SystemExit("paired_runs: give at least two rollouts datasets")
     runs = {str(root): {"rollouts": root} for root in roots}
-    paired = paired_to_first(runs)
-    methods = {}
-    for root in roots:
-        view = DatasetView.open(root)
-        methods[str(root)] = set(Grids(view.bank, view.suite).methods) - {"expert"}
+    grids = rollouts_grids(runs)  # each dataset read once
+    paired = paired_to_first(runs, grids=grids)
+    methods = {name: set(g.methods) - {"expert"} for name, g in grids.items()}
     first, *others = runs
     return {
         name: {
